@@ -5,7 +5,12 @@
 //! supplies the translational equations. The rotational equations (rates relative to inertial
 //! space, Euler's equation) and the quaternion kinematics are common to all models.
 
+pub mod geodetic;
+pub mod round;
+
 use nalgebra::{Matrix3, Vector3};
+
+pub use round::{RatesRelativeTo, RoundEarth};
 
 use crate::attitude::body_to_reference;
 use crate::gravity::Gravity;
@@ -30,6 +35,8 @@ pub struct Navigation {
     /// Body angular rate relative to the Earth and to the local NED frame, body axes, rad/s.
     pub omega_body_wrt_earth_rps: Vector3<f64>,
     pub omega_body_wrt_ned_rps: Vector3<f64>,
+    /// Body angular rate relative to inertial space (what rate gyros measure), body axes, rad/s.
+    pub omega_body_wrt_inertial_rps: Vector3<f64>,
     /// Gravity acceleration in body axes, m/s².
     pub gravity_body_mps2: Vector3<f64>,
     /// |gravitation|, m/s².
@@ -44,8 +51,9 @@ pub struct TranslationalRates {
 }
 
 pub trait EarthModel: Send + Sync {
-    /// Navigation quantities of a state.
-    fn navigation(&self, rigid: &RigidBodyState) -> Navigation;
+    /// Navigation quantities of a state at simulation time `time_s` (a rotating Earth has
+    /// turned by ω_E·t since time 0).
+    fn navigation(&self, time_s: f64, rigid: &RigidBodyState) -> Navigation;
 
     /// Derivatives of the position and velocity slots for a specific force (non-gravitational
     /// force per unit mass) in body axes.
@@ -74,7 +82,7 @@ pub struct FlatEarth {
 
 impl EarthModel for FlatEarth {
     #[inline]
-    fn navigation(&self, rigid: &RigidBodyState) -> Navigation {
+    fn navigation(&self, _time_s: f64, rigid: &RigidBodyState) -> Navigation {
         let ned_from_body = body_to_reference(&rigid.attitude);
         let body_from_ned = ned_from_body.transpose();
         let altitude_m = -rigid.position_m.z;
@@ -89,6 +97,7 @@ impl EarthModel for FlatEarth {
             velocity_earth_body_mps: rigid.velocity_mps,
             omega_body_wrt_earth_rps: rigid.angular_rate_rps,
             omega_body_wrt_ned_rps: rigid.angular_rate_rps,
+            omega_body_wrt_inertial_rps: rigid.angular_rate_rps,
             gravity_body_mps2: body_from_ned.column(2) * g,
             gravity_magnitude_mps2: g,
         }
@@ -115,5 +124,48 @@ impl EarthModel for FlatEarth {
     ) -> Vector3<f64> {
         // m (v̇_b + ω × v_b) = F + m g_b
         nav.gravity_body_mps2 - rigid.angular_rate_rps.cross(&rigid.velocity_mps)
+    }
+}
+
+/// The Earth models a scenario can choose. An enum, so one vehicle type flies over any of them;
+/// the match costs a predicted branch per evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Earth {
+    Flat(FlatEarth),
+    Round(RoundEarth),
+}
+
+impl EarthModel for Earth {
+    #[inline]
+    fn navigation(&self, time_s: f64, rigid: &RigidBodyState) -> Navigation {
+        match self {
+            Earth::Flat(e) => e.navigation(time_s, rigid),
+            Earth::Round(e) => e.navigation(time_s, rigid),
+        }
+    }
+
+    #[inline]
+    fn translational_rates(
+        &self,
+        rigid: &RigidBodyState,
+        nav: &Navigation,
+        specific_force_body_mps2: &Vector3<f64>,
+    ) -> TranslationalRates {
+        match self {
+            Earth::Flat(e) => e.translational_rates(rigid, nav, specific_force_body_mps2),
+            Earth::Round(e) => e.translational_rates(rigid, nav, specific_force_body_mps2),
+        }
+    }
+
+    #[inline]
+    fn earth_relative_acceleration_bias(
+        &self,
+        rigid: &RigidBodyState,
+        nav: &Navigation,
+    ) -> Vector3<f64> {
+        match self {
+            Earth::Flat(e) => e.earth_relative_acceleration_bias(rigid, nav),
+            Earth::Round(e) => e.earth_relative_acceleration_bias(rigid, nav),
+        }
     }
 }
