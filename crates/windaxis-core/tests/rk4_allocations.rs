@@ -1,5 +1,7 @@
 //! The RK4 step performs zero heap allocations: a counting global allocator around many steps
-//! of the full aircraft path (Earth model, atmosphere, wind, load model, α̇/β̇ handling).
+//! of the full aircraft path (Earth model, atmosphere, wind, load model, α̇/β̇ handling), and
+//! around a load model wrapped in a compiled feedback block diagram that reads Euler angles,
+//! rates, β̇ and the load factor through every block kind.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -8,6 +10,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::dynamics::Dynamics;
 use windaxis_core::earth::FlatEarth;
+use windaxis_core::feedback::{Block, BlockDiagram, BlockKind, Controlled, Input, Signal};
 use windaxis_core::integrate::rk4_step;
 use windaxis_core::mass::{InertiaComponents, MassProperties};
 use windaxis_core::simple_loads::LinearDamping;
@@ -95,4 +98,110 @@ fn rk4_step_does_not_allocate() {
     let after = allocations();
     assert_eq!(after - before, 0, "heap allocations during 2 000 RK4 steps");
     assert!(x.iter().all(|v| v.is_finite()));
+}
+
+
+#[test]
+fn rk4_step_with_a_block_diagram_does_not_allocate() {
+    let mass = MassProperties::new(
+        1000.0,
+        InertiaComponents {
+            ixx_kg_m2: 1000.0,
+            iyy_kg_m2: 2000.0,
+            izz_kg_m2: 2800.0,
+            ixz_kg_m2: 50.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let one = |input: Input| vec![(input, 1.0)];
+    let law = BlockDiagram::compile(&[
+        Block {
+            kind: BlockKind::Washout {
+                time_constant_s: 2.0,
+            },
+            inputs: one(Input::Signal(Signal::R)),
+            channel: None,
+        },
+        Block {
+            kind: BlockKind::Lag {
+                gain: 0.5,
+                time_constant_s: 0.2,
+            },
+            inputs: one(Input::Signal(Signal::LoadFactor)),
+            channel: None,
+        },
+        Block {
+            kind: BlockKind::Integrator { gain: 0.1 },
+            inputs: one(Input::Signal(Signal::Roll)),
+            channel: None,
+        },
+        Block {
+            kind: BlockKind::RateLimit {
+                rate_max_per_s: 1.0,
+                time_constant_s: 0.05,
+            },
+            inputs: one(Input::Signal(Signal::BetaDot)),
+            channel: None,
+        },
+        Block {
+            kind: BlockKind::Sum,
+            inputs: vec![
+                (Input::Block(0), 1.0),
+                (Input::Block(1), -1.0),
+                (Input::Block(2), 2.0),
+                (Input::Block(3), 1.0),
+            ],
+            channel: None,
+        },
+        Block {
+            kind: BlockKind::Saturation {
+                min: -0.2,
+                max: 0.2,
+            },
+            inputs: one(Input::Block(4)),
+            channel: Some(0),
+        },
+    ])
+    .unwrap();
+    let loads = LinearDamping {
+        mass,
+        thrust_n: 2000.0,
+        velocity_damping_per_s: 0.05,
+        rate_damping_per_s: 1.0,
+    };
+    // The damping model has no controls: the law's command goes nowhere, but every block runs.
+    let vehicle = Controlled::new(loads, law, 0, |_: &mut (), _, _| {}, &[false]).unwrap();
+    let d = AircraftDynamics::new(
+        Environment {
+            earth: FlatEarth::default(),
+            atmosphere: UsStandard1976,
+            wind: WindField::Steady {
+                velocity_ned_mps: Vector3::new(3.0, -2.0, 0.0),
+            },
+        },
+        vehicle,
+        ConstantControls(()),
+    );
+    let mut x = RigidBodyState {
+        position_m: Vector3::new(0.0, 0.0, -1500.0),
+        velocity_mps: Vector3::new(50.0, 1.0, 2.0),
+        attitude: *UnitQuaternion::from_euler_angles(0.1, 0.05, 1.0).quaternion(),
+        angular_rate_rps: Vector3::new(0.1, -0.05, 0.2),
+    }
+    .to_vector::<17>();
+    let mut record = Dynamics::<17>::new_record(&d);
+    let mut scratch = Dynamics::<17>::new_record(&d);
+    let probe_before = allocations();
+    drop(std::hint::black_box(Vec::<u8>::with_capacity(16)));
+    assert_eq!(allocations() - probe_before, 1);
+    let before = allocations();
+    for i in 0..2_000u64 {
+        x = rk4_step(&d, i as f64 * 0.01, 0.01, &x, &mut record, &mut scratch).unwrap();
+    }
+    let after = allocations();
+    assert_eq!(after - before, 0, "heap allocations during 2 000 RK4 steps");
+    assert!(x.iter().all(|v| v.is_finite()));
+    // The law's states moved (the integrator of φ is not at zero), so every block ran.
+    assert!(x[15] != 0.0, "integrator state {}", x[15]);
 }

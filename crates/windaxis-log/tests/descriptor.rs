@@ -4,7 +4,7 @@
 //! Regenerate the descriptor after editing the .proto:
 //! `WINDAXIS_BLESS_DESCRIPTOR=1 cargo test -p windaxis-log --test descriptor`.
 
-use std::path::PathBuf;
+mod descriptor_check;
 
 use foxglove::prost_types;
 use prost::Message as _;
@@ -12,38 +12,9 @@ use prost_reflect::{DescriptorPool, DynamicMessage, Kind, ReflectMessage, Value}
 use windaxis_log::proto::{self, STATE_DESCRIPTOR, STATE_SCHEMA_NAME};
 use windaxis_log::{CoefficientSample, ModelKind, StateSample};
 
-fn crate_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// What protox compiles from the .proto: no source info (comments), the file itself only (it
-/// has no imports).
-fn compile_proto() -> Vec<u8> {
-    let mut compiler = protox::Compiler::new([crate_dir().join("proto")]).expect("include dir");
-    compiler
-        .include_source_info(false)
-        .include_imports(true)
-        .open_file("windaxis/v1/state.proto")
-        .unwrap_or_else(|e| panic!("state.proto does not compile: {e:?}"));
-    compiler.encode_file_descriptor_set()
-}
-
 #[test]
 fn checked_in_descriptor_is_what_the_proto_compiles_to() {
-    let compiled = compile_proto();
-    let path = crate_dir().join("proto/windaxis_v1_state.binpb");
-    if std::env::var_os("WINDAXIS_BLESS_DESCRIPTOR").is_some() {
-        std::fs::write(&path, &compiled).expect("write descriptor");
-        eprintln!("wrote {}", path.display());
-        return;
-    }
-    let a = prost_types::FileDescriptorSet::decode(STATE_DESCRIPTOR).expect("embedded descriptor");
-    let b = prost_types::FileDescriptorSet::decode(compiled.as_slice()).unwrap();
-    assert_eq!(
-        a, b,
-        "proto/windaxis_v1_state.binpb is stale: run \
-         WINDAXIS_BLESS_DESCRIPTOR=1 cargo test -p windaxis-log --test descriptor"
-    );
+    descriptor_check::check_checked_in_descriptor("state", STATE_DESCRIPTOR, "descriptor");
 }
 
 /// A sample with every field distinct and nonzero.
