@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Speed comparison of windaxis with JSBSim: the one script for it.
 
-For each comparison pair (see COMPARISONS; only the Cessna 172 for now, an F-16 pair can be
-added as another entry) it runs, alternating, N repetitions of
+For each comparison pair (see COMPARISONS: the Cessna 172, and the F-16 at the NESC case-11
+condition) it runs, alternating, N repetitions of
 
   (a) JSBSim (Python module, `pip install jsbsim==1.3.3`): the bundled aircraft with the engine
       started, trimmed by JSBSim's own trim (FGFDMExec.do_trim, full trim) in level cruise, then
@@ -10,13 +10,15 @@ added as another entry) it runs, alternating, N repetitions of
       calls are timed (time.perf_counter, accumulated over chunks; the checks between chunks
       are not timed). A run whose trim fails, that ends up on the ground, or whose altitude or
       true airspeed leaves the stated bounds at any chunk boundary is rejected.
-  (b) windaxis: a release-built Rust example (examples/bench_c172.rs) that trims, runs the same
-      number of RK4 steps with no output, checks that the trim held, and prints one JSON line.
+  (b) windaxis: a release-built Rust example (examples/bench_c172.rs, examples/bench_f16.rs)
+      that trims, runs the same number of RK4 steps with no output, checks that the trim held,
+      and prints one JSON line (bench_f16 reads the NESC files: run from the repository root
+      with ../shared/nesc or $WINDAXIS_NESC_DIR).
 
 and prints steps per second of each, and windaxis/JSBSim with min/median/max over the
 repetitions, plus the machine and date.
 
-Build the example first:  cargo build --release --example bench_c172
+Build the examples first:  cargo build --release --example bench_c172 --example bench_f16
 Run:  /tmp/jsbsim-venv/bin/python tools/bench_vs_jsbsim.py [--repetitions 5]
 """
 
@@ -63,6 +65,17 @@ def check_piston_running(fdm) -> None:
     rpm = fdm["propulsion/engine/engine-rpm"]
     if fdm["propulsion/engine/set-running"] < 0.5 or not rpm > 1500.0:
         raise RunRejected(f"engine not running after start (rpm {rpm})")
+
+
+def start_turbine_engine(fdm) -> None:
+    """The f16's turbofan: marked running (all engines)."""
+    fdm["propulsion/set-running"] = -1
+
+
+def check_turbine_running(fdm) -> None:
+    n2 = fdm["propulsion/engine/n2"]
+    if fdm["propulsion/engine/set-running"] < 0.5 or not n2 > 50.0:
+        raise RunRejected(f"engine not running after start (N2 {n2} %)")
 
 
 @dataclass
@@ -229,7 +242,7 @@ class WindaxisCase:
 def run_windaxis(case: WindaxisCase, steps: int) -> dict:
     exe = case.binary()
     out = subprocess.run(
-        [str(exe), str(steps), *case.args], capture_output=True, text=True, check=False
+        [str(exe), str(steps), *case.args], capture_output=True, text=True, check=False, cwd=REPO
     )
     if out.returncode != 0:
         raise RunRejected(
@@ -266,8 +279,27 @@ COMPARISONS = [
         ),
         windaxis=WindaxisCase(example="bench_c172"),
     ),
-    # An F-16 pair goes here: JSBSimCase(model="f16", ..., start_engine=<turbine start>,
-    # check_engine=...) with WindaxisCase(example="bench_f16").
+    # The F-16 at the NESC case 11/13.1 condition (10 013 ft, 565.7 ft/s = 335 kt, heading 45°,
+    # 36° N). JSBSim's bundled f16 (its own aero tables and FCS, flat-Earth-free WGS-84 EOM);
+    # windaxis's is the NESC DAVE-ML F-16 with its SAS/autopilot control law, over WGS-84.
+    Comparison(
+        name="f16",
+        jsbsim=JSBSimCase(
+            model="f16",
+            altitude_ft=10013.0,
+            true_airspeed_kt=335.0,
+            start_engine=start_turbine_engine,
+            check_engine=check_turbine_running,
+            latitude_deg=36.01916666667,
+            longitude_deg=-75.67444444444,
+            heading_deg=45.0,
+            # JSBSim's f16 has no altitude hold: trimmed, it drifts by ~100 ft in 500 s (the
+            # phugoid, and fuel burn). The bounds reject divergence, not that drift.
+            max_altitude_change_ft=500.0,
+            max_airspeed_change_kt=10.0,
+        ),
+        windaxis=WindaxisCase(example="bench_f16"),
+    ),
 ]
 
 

@@ -64,6 +64,7 @@ mod expr;
 mod interp;
 mod parse;
 pub mod units;
+pub mod vehicle;
 
 use std::collections::HashMap;
 use std::path::Path;

@@ -1,0 +1,418 @@
+//! Flying a DAVE-ML vehicle scenario (the NESC check cases): the vehicle from its files, the
+//! chosen Earth model, a geodetic initial state, RK4 or Dormand–Prince, and every logged sample
+//! turned into a row of the NESC table (column names and US customary units of
+//! NASA/TM-2015-218675) and a [`StateSample`] for the MCAP.
+
+use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use nalgebra::{Matrix3, Vector3};
+use windaxis_core::atmosphere::UsStandard1976;
+use windaxis_core::attitude::quaternion_from_euler;
+use windaxis_core::earth::Earth;
+use windaxis_core::earth::geodetic::ned_from_ecef;
+use windaxis_core::integrate::adaptive::run_adaptive;
+use windaxis_core::integrate::fixed::{FixedStep, run_fixed_step};
+use windaxis_core::record::Record;
+use windaxis_core::state::{RigidBodyState, StateVector};
+use windaxis_core::vehicle::{AircraftDynamics, ControlSchedule, Environment};
+use windaxis_daveml::Model;
+use windaxis_daveml::vehicle::{
+    DavemlVehicle, DrivenInputs, EXTRA_STATES, VehicleDetail, VehicleSpec,
+};
+use windaxis_log::StateSample;
+
+use crate::daveml_scenario::{CaseInitial, DavemlScenario, GeodeticInitial, InitialVelocity};
+use crate::daveml_trim::{TrimResult, trim_case, trim_state};
+use crate::nesc::Table;
+use crate::run::{StopReason, log_decimation};
+use crate::scenario::Integrator;
+use crate::signals::Signal;
+use crate::sinks::motion_sample;
+use crate::units::{FOOT_M, SLUG_KG};
+
+/// The dynamics a DAVE-ML scenario flies.
+pub type CaseDynamics = AircraftDynamics<Earth, UsStandard1976, DavemlVehicle, DrivenSchedule>;
+
+/// States of a DAVE-ML vehicle run: the rigid body and the vehicle's extra states.
+pub const CASE_STATES: usize = 13 + EXTRA_STATES;
+
+/// A record of a DAVE-ML vehicle run.
+pub type CaseRecord = Record<VehicleDetail>;
+
+const POUND_FORCE_N: f64 = SLUG_KG * FOOT_M;
+const NMI_M: f64 = 1852.0;
+
+/// The scenario's time signals on DAVE-ML variables, in the order the vehicle was told.
+#[derive(Debug, Clone, Default)]
+pub struct DrivenSchedule {
+    signals: Vec<Signal>,
+    breakpoints_s: Vec<f64>,
+}
+
+impl DrivenSchedule {
+    pub fn new(signals: Vec<Signal>) -> Self {
+        let mut breakpoints_s: Vec<f64> = signals.iter().flat_map(Signal::breakpoints_s).collect();
+        breakpoints_s.sort_by(f64::total_cmp);
+        breakpoints_s.dedup();
+        DrivenSchedule {
+            signals,
+            breakpoints_s,
+        }
+    }
+}
+
+impl ControlSchedule<DrivenInputs> for DrivenSchedule {
+    #[inline]
+    fn controls(&self, t_s: f64) -> DrivenInputs {
+        let mut v = DrivenInputs::default();
+        for (slot, s) in v.0.iter_mut().zip(&self.signals) {
+            *slot = s.value(t_s);
+        }
+        v
+    }
+    fn breakpoints_s(&self) -> &[f64] {
+        &self.breakpoints_s
+    }
+}
+
+/// A scenario made ready to fly.
+#[derive(Debug, Clone)]
+pub struct PreparedCase {
+    pub dynamics: CaseDynamics,
+    pub initial_state: StateVector<CASE_STATES>,
+    /// The trim, when the scenario asked for one.
+    pub trim: Option<TrimResult>,
+    /// Round Earth: the initial point, for the local position shown in viewers.
+    origin: Option<LocalOrigin>,
+}
+
+/// A local NED frame at a point: ECEF → NED there, and the point's ECEF position.
+pub type LocalOrigin = (Matrix3<f64>, Vector3<f64>);
+
+/// The rigid-body state of a geodetic initial condition on any of the Earth models, and (round
+/// Earth) the initial point's NED axes and ECEF position.
+pub fn initial_rigid(
+    earth: &Earth,
+    init: &GeodeticInitial,
+) -> (RigidBodyState, Option<LocalOrigin>) {
+    match earth {
+        Earth::Round(round) => {
+            let velocity_ned = match init.velocity {
+                InitialVelocity::Ned(v) => v,
+                InitialVelocity::Body(v) => quaternion_from_euler(&init.euler) * v,
+            };
+            let rigid = round.initial_state(
+                0.0,
+                &init.position,
+                &velocity_ned,
+                &init.euler,
+                &init.body_rates_rps,
+                init.rates_relative_to,
+            );
+            let ecef = round.ellipsoid.ecef_from_geodetic(&init.position);
+            let ned = ned_from_ecef(init.position.latitude_rad, init.position.longitude_rad);
+            (rigid, Some((ned, ecef)))
+        }
+        Earth::Flat(_) => {
+            let attitude = quaternion_from_euler(&init.euler);
+            let velocity_body = match init.velocity {
+                InitialVelocity::Ned(v) => attitude.inverse() * v,
+                InitialVelocity::Body(v) => v,
+            };
+            let rigid = RigidBodyState {
+                position_m: Vector3::new(0.0, 0.0, -init.position.altitude_m),
+                velocity_mps: velocity_body,
+                attitude: *attitude.quaternion(),
+                // On the flat Earth the Earth is the inertial frame (and NED does not turn).
+                angular_rate_rps: init.body_rates_rps,
+            };
+            (rigid, None)
+        }
+    }
+}
+
+/// The course of the line `lateralDeviationError` is measured from: the initial ground track
+/// (the heading when at rest).
+fn initial_course_rad(init: &GeodeticInitial) -> f64 {
+    let ned = match init.velocity {
+        InitialVelocity::Ned(v) => v,
+        InitialVelocity::Body(v) => quaternion_from_euler(&init.euler) * v,
+    };
+    if ned.x.hypot(ned.y) > 1e-9 {
+        ned.y.atan2(ned.x)
+    } else {
+        init.euler.yaw_rad
+    }
+}
+
+/// Loads the vehicle's files, trims if asked, and builds the dynamics and the initial state.
+pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
+    let mut models = Vec::new();
+    for f in &s.vehicle_files {
+        models.push(Model::from_file(f).map_err(|e| e.to_string())?);
+    }
+    let guess = match &s.initial {
+        CaseInitial::State(init) => init.clone(),
+        CaseInitial::Trim(t) => trim_state(t, 0.0),
+    };
+    let vehicle = DavemlVehicle::new(VehicleSpec {
+        models,
+        constants: s.constants.clone(),
+        driven: s.inputs.iter().map(|d| d.variable.clone()).collect(),
+        course_rad: initial_course_rad(&guess),
+    })
+    .map_err(|e| format!("{}: vehicle: {e}", s.path.display()))?;
+    let mut dynamics = AircraftDynamics {
+        environment: Environment {
+            earth: s.earth,
+            atmosphere: UsStandard1976,
+            wind: s.wind.clone(),
+        },
+        load_model: vehicle,
+        schedule: DrivenSchedule::new(s.inputs.iter().map(|d| d.signal.clone()).collect()),
+        euler_every_evaluation: false,
+    };
+    let (init, trim) = match &s.initial {
+        CaseInitial::State(init) => (init.clone(), None),
+        CaseInitial::Trim(t) => {
+            let result = trim_case(&mut dynamics, t)
+                .map_err(|e| format!("{}: trim: {e}", s.path.display()))?;
+            (result.initial.clone(), Some(result))
+        }
+    };
+    let (initial, origin) = initial_rigid(&s.earth, &init);
+    Ok(PreparedCase {
+        dynamics,
+        initial_state: initial.to_vector(),
+        trim,
+        origin,
+    })
+}
+
+/// How a case run ended.
+#[derive(Debug, Clone)]
+pub struct CaseEnd {
+    pub final_time_s: f64,
+    pub reason: StopReason,
+}
+
+/// Flies the case, calling `sample` with every logged (t, state, record).
+pub fn fly_case(
+    s: &DavemlScenario,
+    case: &PreparedCase,
+    interrupt: &AtomicBool,
+    sample: &mut dyn FnMut(f64, &StateVector<CASE_STATES>, &CaseRecord) -> Result<(), String>,
+) -> CaseEnd {
+    let duration = s.simulation.duration_s;
+    let mut failure = None;
+    let mut observe =
+        |_i: u64, t: f64, x: &StateVector<CASE_STATES>, r: &CaseRecord, sampled: bool| {
+            if interrupt.load(Ordering::Relaxed) {
+                return ControlFlow::Break(StopReason::Interrupted);
+            }
+            if sampled && let Err(e) = sample(t, x, r) {
+                failure = Some(e);
+                return ControlFlow::Break(StopReason::Failed("a sink failed".into()));
+            }
+            ControlFlow::Continue(())
+        };
+    let result = match &s.simulation.integrator {
+        Integrator::Rk4 { step_s } => match FixedStep::new(0.0, *step_s, duration) {
+            Ok(grid) => {
+                let (every, _) = log_decimation(*step_s, s.output.log_rate_hz);
+                run_fixed_step(
+                    &case.dynamics,
+                    &grid,
+                    &case.initial_state,
+                    every,
+                    &mut observe,
+                )
+            }
+            Err(e) => {
+                return CaseEnd {
+                    final_time_s: 0.0,
+                    reason: StopReason::Failed(e.to_string()),
+                };
+            }
+        },
+        Integrator::Adaptive(settings) => run_adaptive(
+            &case.dynamics,
+            0.0,
+            duration,
+            &case.initial_state,
+            settings,
+            1.0 / s.output.log_rate_hz,
+            &mut observe,
+        ),
+    };
+    let (final_time_s, reason) = match result {
+        Ok(outcome) => (
+            outcome.final_time_s,
+            outcome.stopped_by.unwrap_or(StopReason::Completed),
+        ),
+        Err(f) => (f.time_s, StopReason::Failed(f.error.to_string())),
+    };
+    let reason = match failure {
+        Some(e) => StopReason::Failed(e),
+        None => reason,
+    };
+    CaseEnd {
+        final_time_s,
+        reason,
+    }
+}
+
+/// The NESC columns windaxis writes, in order. The inertial and Earth-fixed positions exist
+/// on the round models only.
+pub fn nesc_columns(earth: &Earth) -> Vec<String> {
+    let mut names: Vec<&str> = Vec::new();
+    if matches!(earth, Earth::Round(_)) {
+        names.extend([
+            "eiPosition_ft_X",
+            "eiPosition_ft_Y",
+            "eiPosition_ft_Z",
+            "eiVelocity_ft_s_X",
+            "eiVelocity_ft_s_Y",
+            "eiVelocity_ft_s_Z",
+            "gePosition_ft_X",
+            "gePosition_ft_Y",
+            "gePosition_ft_Z",
+        ]);
+    }
+    names.extend([
+        "feVelocity_ft_s_X",
+        "feVelocity_ft_s_Y",
+        "feVelocity_ft_s_Z",
+        "altitudeMsl_ft",
+        "altitudeRateWrtMsl_ft_min",
+        "latitude_deg",
+        "longitude_deg",
+        "localGravity_ft_s2",
+        "eulerAngle_deg_Yaw",
+        "eulerAngle_deg_Pitch",
+        "eulerAngle_deg_Roll",
+        "bodyAngularRateWrtEi_deg_s_Roll",
+        "bodyAngularRateWrtEi_deg_s_Pitch",
+        "bodyAngularRateWrtEi_deg_s_Yaw",
+        "speedOfSound_ft_s",
+        "airDensity_slug_ft3",
+        "ambientPressure_lbf_ft2",
+        "ambientTemperature_dgR",
+        "aero_bodyForce_lbf_X",
+        "aero_bodyForce_lbf_Y",
+        "aero_bodyForce_lbf_Z",
+        "aero_bodyMoment_ftlbf_L",
+        "aero_bodyMoment_ftlbf_M",
+        "aero_bodyMoment_ftlbf_N",
+        "mach",
+        "trueAirspeed_nmi_h",
+        "dynamicPressure_lbf_ft2",
+    ]);
+    names.into_iter().map(String::from).collect()
+}
+
+/// One row of [`nesc_columns`] from a sampled state and its record.
+pub fn nesc_row(
+    earth: &Earth,
+    t: f64,
+    x: &StateVector<CASE_STATES>,
+    r: &CaseRecord,
+    row: &mut Vec<f64>,
+) {
+    row.clear();
+    let rigid = RigidBodyState::from_vector(x);
+    let n = &r.navigation;
+    if let Earth::Round(round) = earth {
+        let ecef = round.ecef_position(t, &rigid);
+        for v in [rigid.position_m, rigid.velocity_mps, ecef] {
+            row.extend(v.iter().map(|c| c / FOOT_M));
+        }
+    }
+    row.extend(n.velocity_ned_mps.iter().map(|c| c / FOOT_M));
+    let (lat, lon) = match earth {
+        Earth::Round(_) => (n.latitude_rad.to_degrees(), n.longitude_rad.to_degrees()),
+        // The flat Earth has no geodetic position of its own.
+        Earth::Flat(_) => (f64::NAN, f64::NAN),
+    };
+    let pressure_lbf_ft2 = POUND_FORCE_N / (FOOT_M * FOOT_M);
+    let moment_ftlbf = POUND_FORCE_N * FOOT_M;
+    let a = &r.air;
+    let d = &r.detail;
+    row.extend([
+        n.altitude_m / FOOT_M,
+        -n.velocity_ned_mps.z / FOOT_M * 60.0,
+        lat,
+        lon,
+        n.gravity_magnitude_mps2 / FOOT_M,
+        r.euler.yaw_rad.to_degrees(),
+        r.euler.pitch_rad.to_degrees(),
+        r.euler.roll_rad.to_degrees(),
+        rigid.angular_rate_rps.x.to_degrees(),
+        rigid.angular_rate_rps.y.to_degrees(),
+        rigid.angular_rate_rps.z.to_degrees(),
+        a.speed_of_sound_mps / FOOT_M,
+        a.density_kg_m3 / (SLUG_KG / (FOOT_M * FOOT_M * FOOT_M)),
+        a.pressure_pa / pressure_lbf_ft2,
+        a.temperature_k * 1.8,
+        d.aero_force_body_n.x / POUND_FORCE_N,
+        d.aero_force_body_n.y / POUND_FORCE_N,
+        d.aero_force_body_n.z / POUND_FORCE_N,
+        d.aero_moment_body_nm.x / moment_ftlbf,
+        d.aero_moment_body_nm.y / moment_ftlbf,
+        d.aero_moment_body_nm.z / moment_ftlbf,
+        a.mach,
+        a.airspeed_mps / NMI_M * 3600.0,
+        a.dynamic_pressure_pa / pressure_lbf_ft2,
+    ]);
+}
+
+/// Flies the case and returns its NESC table (and the end), sending each sample to `log`.
+pub fn case_table(
+    s: &DavemlScenario,
+    case: &PreparedCase,
+    interrupt: &AtomicBool,
+    log: &mut dyn FnMut(&StateSample) -> Result<(), String>,
+) -> (Table, CaseEnd) {
+    let earth = s.earth;
+    let mut table = Table::new(nesc_columns(&earth));
+    let mut row = Vec::with_capacity(table.columns.len());
+    let end = fly_case(s, case, interrupt, &mut |t, x, r| {
+        nesc_row(&earth, t, x, r, &mut row);
+        table.push_row(t, &row);
+        log(&state_sample(case, t, x, r))
+    });
+    (table, end)
+}
+
+/// The MCAP sample of a DAVE-ML vehicle run. Position in the viewers' local frame: NED from
+/// the initial point (round Earth: the ECEF displacement in the initial point's NED axes).
+pub fn state_sample(
+    case: &PreparedCase,
+    t: f64,
+    x: &StateVector<CASE_STATES>,
+    r: &CaseRecord,
+) -> StateSample {
+    let n = &r.navigation;
+    let rigid = RigidBodyState::from_vector(x);
+    let position_ned = match (&case.dynamics.environment.earth, &case.origin) {
+        (Earth::Round(round), Some((ned, ecef0))) => ned * (round.ecef_position(t, &rigid) - ecef0),
+        _ => n.position_ned_m,
+    };
+    let mut sample = motion_sample(
+        r,
+        &position_ned,
+        n.latitude_rad.to_degrees(),
+        n.longitude_rad.to_degrees(),
+    );
+    let qs = r.air.dynamic_pressure_pa;
+    if qs > 0.0 {
+        let force = r.detail.aero_force_body_n;
+        for (i, c) in sample.coefficients.iter_mut().take(3).enumerate() {
+            c.total = force[i] / qs;
+            c.static_part = c.total;
+        }
+    }
+    sample.thrust_n = r.detail.thrust_force_body_n.x;
+    sample
+}

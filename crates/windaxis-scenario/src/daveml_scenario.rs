@@ -1,0 +1,784 @@
+//! Scenario files whose vehicle is a set of DAVE-ML files (docs/scenario-format.md, "DAVE-ML
+//! vehicle scenarios"): the NESC check cases and anything written like them. They share
+//! `[simulation]`, `[wind]` and `[output]` with aircraft scenarios and add `[vehicle]`,
+//! `[earth]`, a geodetic `[initial]` and `[check]`.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+use serde::Deserialize;
+use toml::Spanned;
+use windaxis_core::attitude::EulerAngles;
+use windaxis_core::earth::geodetic::Geodetic;
+use windaxis_core::earth::round::{
+    WGS84_EQUATORIAL_RADIUS_M, WGS84_GM_M3PS2, WGS84_ROTATION_RATE_RPS,
+};
+use windaxis_core::earth::{Earth, FlatEarth, RatesRelativeTo, RoundEarth};
+use windaxis_core::gravity::Gravity;
+use windaxis_core::wind::WindField;
+use windaxis_daveml::vehicle::Constant;
+
+use crate::daveml_trim::TrimResiduals;
+use crate::error::{At, Context, FileError, Num, NumArray, Str, name_of};
+use crate::scenario::{OutputSettings, Simulation};
+use crate::scenario_file::{
+    OutputRaw, SCENARIO_SCHEMA_VERSION, SimulationRaw, first_given, span_of, validate_output,
+    validate_simulation,
+};
+use crate::signals::{Component, Signal};
+use crate::units::{FOOT_M, KNOT_MPS, RAD_PER_DEG};
+use crate::wind_file::{WindContext, WindRaw, validate_wind};
+use windaxis_core::integrate::fixed::FixedStep;
+
+/// The environment variable naming the directory DAVE-ML files and reference data are also
+/// looked up in (after the scenario's own directory).
+pub const NESC_DIR_VARIABLE: &str = "WINDAXIS_NESC_DIR";
+/// Used when the variable is not set and this directory exists (relative to the working
+/// directory).
+pub const DEFAULT_NESC_DIR: &str = "../shared/nesc";
+
+/// The directory of the NESC data: `$WINDAXIS_NESC_DIR`, else `../shared/nesc` if it exists.
+pub fn nesc_dir() -> Option<PathBuf> {
+    match std::env::var_os(NESC_DIR_VARIABLE) {
+        Some(d) if !d.is_empty() => Some(PathBuf::from(d)),
+        _ => Some(PathBuf::from(DEFAULT_NESC_DIR)).filter(|d| d.is_dir()),
+    }
+}
+
+/// Resolves a path written in a scenario: absolute as is; relative against the scenario's
+/// directory, then against [`nesc_dir`]. Returns every candidate tried when none exists.
+pub fn resolve_data_path(dir: &Path, written: &str) -> Result<PathBuf, Vec<PathBuf>> {
+    let p = Path::new(written);
+    if p.is_absolute() {
+        return if p.exists() {
+            Ok(p.to_path_buf())
+        } else {
+            Err(vec![p.to_path_buf()])
+        };
+    }
+    let mut tried = vec![dir.join(p)];
+    if let Some(nesc) = nesc_dir() {
+        tried.push(nesc.join(p));
+    }
+    match tried.iter().find(|c| c.exists()) {
+        Some(found) => Ok(found.clone()),
+        None => Err(tried),
+    }
+}
+
+/// How the initial velocity is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InitialVelocity {
+    /// Relative to the Earth, local NED components.
+    Ned(Vector3<f64>),
+    /// Relative to the Earth, body components.
+    Body(Vector3<f64>),
+}
+
+/// A steady, wings-level trim: the state follows from the unknowns (α and the adjusted
+/// variables) that zero the accelerations relative to local NED (docs/scenario-format.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrimCondition {
+    pub position: Geodetic,
+    /// True airspeed relative to the air mass.
+    pub airspeed_mps: f64,
+    pub heading_rad: f64,
+    pub flight_path_rad: f64,
+    /// DAVE-ML free variables the trim adjusts (`name` or `file:varID`).
+    pub adjust: Vec<String>,
+    pub residuals: TrimResiduals,
+}
+
+/// How the run starts.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CaseInitial {
+    State(GeodeticInitial),
+    Trim(TrimCondition),
+}
+
+/// A time signal added to a DAVE-ML variable (in its own units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DrivenInput {
+    pub variable: String,
+    pub signal: Signal,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeodeticInitial {
+    pub position: Geodetic,
+    pub velocity: InitialVelocity,
+    /// Attitude relative to local NED.
+    pub euler: EulerAngles,
+    pub body_rates_rps: Vector3<f64>,
+    pub rates_relative_to: RatesRelativeTo,
+}
+
+/// What `check-case` compares against.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CheckSpec {
+    pub references: Vec<PathBuf>,
+    /// Floors (column units) replacing the default floors: tolerance = max(spread, floor).
+    pub floors: Vec<(String, f64)>,
+    /// Columns to compare (empty: every column ours and a reference have in common).
+    pub variables: Vec<String>,
+    /// tolerance = max((1 + spread_margin) · spread, floor).
+    pub spread_margin: f64,
+}
+
+/// A validated DAVE-ML vehicle scenario, SI.
+#[derive(Debug, Clone)]
+pub struct DavemlScenario {
+    pub name: String,
+    pub description: Option<String>,
+    pub path: PathBuf,
+    pub text: String,
+    pub vehicle_files: Vec<PathBuf>,
+    pub constants: Vec<Constant>,
+    /// Signals on DAVE-ML variables, one per variable (components summed).
+    pub inputs: Vec<DrivenInput>,
+    pub earth: Earth,
+    pub initial: CaseInitial,
+    pub wind: WindField,
+    pub simulation: Simulation,
+    pub output: OutputSettings,
+    pub check: CheckSpec,
+}
+
+/// Whether a scenario file's text is a DAVE-ML vehicle scenario (it has a `[vehicle]` table).
+pub fn is_daveml_scenario(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("vehicle"))
+}
+
+pub fn load_daveml_scenario(path: &Path) -> Result<DavemlScenario, FileError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| FileError::unpositioned(&file, "", format!("cannot read the file: {e}")))?;
+    parse_daveml_scenario(&text, path)
+}
+
+pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, FileError> {
+    let file = path.display().to_string();
+    let ctx = Context { file: &file, text };
+    let raw: Raw = toml::from_str(text).map_err(|e| ctx.toml_error(&e))?;
+    let top = At::new(ctx, "", 0..0);
+    top.check_header(
+        &raw.schema_version,
+        SCENARIO_SCHEMA_VERSION,
+        "scenario",
+        &raw.name,
+    )?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let (vehicle_files, constants) = validate_vehicle(&top, &raw.vehicle, dir)?;
+    let earth = validate_earth(&top, &raw.earth)?;
+    let initial = validate_initial(&top, &raw.initial, &raw.trim)?;
+    let wind = match &raw.wind {
+        // The mean wind only: turbulence and gusts need an aircraft's trim and span.
+        Some(w) => validate_wind(&top, w, &WindContext::default())?,
+        None => WindField::Calm,
+    };
+    let (simulation, grid) = validate_simulation(&top, &raw.simulation)?;
+    let inputs = validate_inputs(&top, &raw.vehicle, grid.as_ref())?;
+    let output = validate_output(&top, &raw.output, dir, &simulation)?;
+    let check = validate_check(&top, &raw.check, dir)?;
+    Ok(DavemlScenario {
+        name: raw.name.into_inner(),
+        description: raw.description,
+        path: path.to_path_buf(),
+        text: text.to_owned(),
+        vehicle_files,
+        constants,
+        inputs,
+        earth,
+        initial,
+        wind,
+        simulation,
+        output,
+        check,
+    })
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    schema_version: Spanned<i64>,
+    name: Str,
+    description: Option<String>,
+    vehicle: Spanned<VehicleRaw>,
+    earth: Option<Spanned<EarthRaw>>,
+    initial: Spanned<InitialRaw>,
+    trim: Option<Spanned<TrimRaw>>,
+    wind: Option<Spanned<WindRaw>>,
+    simulation: Spanned<SimulationRaw>,
+    output: Option<Spanned<OutputRaw>>,
+    check: Option<Spanned<CheckRaw>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VehicleRaw {
+    daveml: Spanned<Vec<Str>>,
+    set: Option<Spanned<toml::Table>>,
+    inputs: Option<Vec<Spanned<DrivenRaw>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DrivenRaw {
+    variable: Str,
+    kind: Str,
+    start_s: Num,
+    amplitude: Num,
+    width_s: Option<Num>,
+    duration_s: Option<Num>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrimRaw {
+    adjust: Spanned<Vec<Str>>,
+    zero: Option<Str>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EarthRaw {
+    model: Str,
+    radius_m: Option<Num>,
+    radius_ft: Option<Num>,
+    gravitational_parameter_m3ps2: Option<Num>,
+    gravitational_parameter_ft3ps2: Option<Num>,
+    rotation_rate_rps: Option<Num>,
+    gravity_mps2: Option<Num>,
+    gravity_fps2: Option<Num>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InitialRaw {
+    mode: Option<Str>,
+    airspeed_mps: Option<Num>,
+    airspeed_fps: Option<Num>,
+    airspeed_kt: Option<Num>,
+    heading_deg: Option<Num>,
+    flight_path_deg: Option<Num>,
+    latitude_deg: Option<Num>,
+    longitude_deg: Option<Num>,
+    altitude_m: Option<Num>,
+    altitude_ft: Option<Num>,
+    velocity_ned_mps: Option<NumArray>,
+    velocity_ned_fps: Option<NumArray>,
+    velocity_body_mps: Option<NumArray>,
+    velocity_body_fps: Option<NumArray>,
+    euler_deg: Option<NumArray>,
+    body_rates_dps: Option<NumArray>,
+    body_rates_relative_to: Option<Str>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CheckRaw {
+    references: Option<Spanned<Vec<Str>>>,
+    variables: Option<Spanned<Vec<Str>>>,
+    floor: Option<Spanned<toml::Table>>,
+    spread_margin: Option<Num>,
+}
+
+fn validate_vehicle(
+    top: &At<'_>,
+    raw: &Spanned<VehicleRaw>,
+    dir: &Path,
+) -> Result<(Vec<PathBuf>, Vec<Constant>), FileError> {
+    let at = top.child("vehicle", raw.span());
+    let r = raw.get_ref();
+    if r.daveml.get_ref().is_empty() {
+        return Err(at.err("daveml", r.daveml.span(), "list at least one DAVE-ML file"));
+    }
+    let mut files = Vec::new();
+    for (i, f) in r.daveml.get_ref().iter().enumerate() {
+        let path = resolve_data_path(dir, f.get_ref()).map_err(|tried| {
+            at.err(
+                &format!("daveml[{i}]"),
+                f.span(),
+                format!(
+                    "cannot find `{}` (tried {}; set {NESC_DIR_VARIABLE} to the directory holding the NESC models)",
+                    f.get_ref(),
+                    tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                ),
+            )
+        })?;
+        files.push(path);
+    }
+    let mut constants = Vec::new();
+    if let Some(set) = &r.set {
+        let set_at = at.child("set", set.span());
+        for (key, value) in set.get_ref() {
+            let v = match value {
+                toml::Value::Float(x) => *x,
+                toml::Value::Integer(n) => *n as f64,
+                other => {
+                    return Err(set_at.err(
+                        key,
+                        set.span(),
+                        format!(
+                            "expected a number (in the variable's own units), got a {}",
+                            other.type_str()
+                        ),
+                    ));
+                }
+            };
+            if !v.is_finite() {
+                return Err(set_at.err(key, set.span(), format!("{v} is not a finite number")));
+            }
+            constants.push(Constant {
+                variable: key.clone(),
+                value: v,
+            });
+        }
+    }
+    Ok((files, constants))
+}
+
+const EARTH_MODELS: [(u8, &str); 4] = [
+    (0, "flat"),
+    (1, "sphere"),
+    (2, "rotating_sphere"),
+    (3, "wgs84"),
+];
+
+fn validate_earth(top: &At<'_>, raw: &Option<Spanned<EarthRaw>>) -> Result<Earth, FileError> {
+    let Some(raw) = raw else {
+        return Ok(Earth::Flat(FlatEarth::default()));
+    };
+    let at = top.child("earth", raw.span());
+    let r = raw.get_ref();
+    let kind = name_of(&EARTH_MODELS, &r.model, &at, "model")?;
+    let sphere_keys = [
+        ("radius_m", span_of(&r.radius_m)),
+        ("radius_ft", span_of(&r.radius_ft)),
+        (
+            "gravitational_parameter_m3ps2",
+            span_of(&r.gravitational_parameter_m3ps2),
+        ),
+        (
+            "gravitational_parameter_ft3ps2",
+            span_of(&r.gravitational_parameter_ft3ps2),
+        ),
+        ("rotation_rate_rps", span_of(&r.rotation_rate_rps)),
+    ];
+    let flat_keys = [
+        ("gravity_mps2", span_of(&r.gravity_mps2)),
+        ("gravity_fps2", span_of(&r.gravity_fps2)),
+    ];
+    let refuse = |keys: &[(&'static str, Option<std::ops::Range<usize>>)], why: &str| {
+        match first_given(keys) {
+            Some((key, span)) => Err(at.err(key, span, why.to_string())),
+            None => Ok(()),
+        }
+    };
+    match kind {
+        0 => {
+            refuse(
+                &sphere_keys,
+                "applies to the round models (`sphere`, `rotating_sphere`), not to model = \"flat\"",
+            )?;
+            let g = at.one_of(
+                &[
+                    ("gravity_mps2", &r.gravity_mps2, 1.0),
+                    ("gravity_fps2", &r.gravity_fps2, FOOT_M),
+                ],
+                false,
+            )?;
+            let gravity = match g {
+                Some(g) => Gravity::Constant {
+                    acceleration_mps2: at.positive(&g, "gravity")?,
+                },
+                None => Gravity::default(),
+            };
+            Ok(Earth::Flat(FlatEarth { gravity }))
+        }
+        3 => {
+            refuse(
+                &sphere_keys,
+                "model = \"wgs84\" uses the WGS-84 constants (docs/scenario-format.md); give a sphere to change them",
+            )?;
+            refuse(&flat_keys, "applies to model = \"flat\" only")?;
+            Ok(Earth::Round(RoundEarth::WGS84))
+        }
+        _ => {
+            refuse(&flat_keys, "applies to model = \"flat\" only")?;
+            let radius_m = match at.one_of(
+                &[
+                    ("radius_m", &r.radius_m, 1.0),
+                    ("radius_ft", &r.radius_ft, FOOT_M),
+                ],
+                false,
+            )? {
+                Some(g) => at.positive(&g, "the radius")?,
+                None => WGS84_EQUATORIAL_RADIUS_M,
+            };
+            let gm = match at.one_of(
+                &[
+                    (
+                        "gravitational_parameter_m3ps2",
+                        &r.gravitational_parameter_m3ps2,
+                        1.0,
+                    ),
+                    (
+                        "gravitational_parameter_ft3ps2",
+                        &r.gravitational_parameter_ft3ps2,
+                        FOOT_M * FOOT_M * FOOT_M,
+                    ),
+                ],
+                false,
+            )? {
+                Some(g) => at.positive(&g, "the gravitational parameter")?,
+                None => WGS84_GM_M3PS2,
+            };
+            let rotation = if kind == 1 {
+                if let Some(n) = &r.rotation_rate_rps {
+                    return Err(at.err(
+                        "rotation_rate_rps",
+                        n.span(),
+                        "model = \"sphere\" does not rotate; use model = \"rotating_sphere\"",
+                    ));
+                }
+                0.0
+            } else {
+                match &r.rotation_rate_rps {
+                    Some(n) => at.finite("rotation_rate_rps", n)?,
+                    None => WGS84_ROTATION_RATE_RPS,
+                }
+            };
+            Ok(Earth::Round(RoundEarth::sphere(radius_m, gm, rotation)))
+        }
+    }
+}
+
+const RATE_FRAMES: [(RatesRelativeTo, &str); 3] = [
+    (RatesRelativeTo::Earth, "earth"),
+    (RatesRelativeTo::Inertial, "inertial"),
+    (RatesRelativeTo::Ned, "ned"),
+];
+
+fn validate_initial(
+    top: &At<'_>,
+    raw: &Spanned<InitialRaw>,
+    trim: &Option<Spanned<TrimRaw>>,
+) -> Result<CaseInitial, FileError> {
+    let at = top.child("initial", raw.span());
+    let r = raw.get_ref();
+    let angle = |key: &'static str, n: &Option<Num>, limit: f64| -> Result<f64, FileError> {
+        let Some(n) = n else { return Ok(0.0) };
+        let v = at.finite(key, n)?;
+        if v.abs() > limit {
+            return Err(at.err(
+                key,
+                n.span(),
+                format!("must be within −{limit}…{limit} degrees, got {v}"),
+            ));
+        }
+        Ok(v * RAD_PER_DEG)
+    };
+    let latitude_rad = angle("latitude_deg", &r.latitude_deg, 90.0)?;
+    let longitude_rad = angle("longitude_deg", &r.longitude_deg, 180.0)?;
+    let altitude_m = at
+        .required(&[
+            ("altitude_m", &r.altitude_m, 1.0),
+            ("altitude_ft", &r.altitude_ft, FOOT_M),
+        ])?
+        .value;
+    let position = Geodetic {
+        latitude_rad,
+        longitude_rad,
+        altitude_m,
+    };
+    let is_trim = match &r.mode {
+        Some(m) => name_of(&[(false, "state"), (true, "trim")], m, &at, "mode")?,
+        None => false,
+    };
+    let trim_keys = [
+        ("airspeed_mps", span_of(&r.airspeed_mps)),
+        ("airspeed_fps", span_of(&r.airspeed_fps)),
+        ("airspeed_kt", span_of(&r.airspeed_kt)),
+        ("heading_deg", span_of(&r.heading_deg)),
+        ("flight_path_deg", span_of(&r.flight_path_deg)),
+    ];
+    if is_trim {
+        let state_keys = [
+            ("velocity_ned_mps", span_of(&r.velocity_ned_mps)),
+            ("velocity_ned_fps", span_of(&r.velocity_ned_fps)),
+            ("velocity_body_mps", span_of(&r.velocity_body_mps)),
+            ("velocity_body_fps", span_of(&r.velocity_body_fps)),
+            ("euler_deg", span_of(&r.euler_deg)),
+            ("body_rates_dps", span_of(&r.body_rates_dps)),
+            ("body_rates_relative_to", span_of(&r.body_rates_relative_to)),
+        ];
+        if let Some((key, span)) = first_given(&state_keys) {
+            return Err(at.err(key, span, format!("`{key}` belongs to mode = \"state\"; a trim is steady and wings level, its state follows from `airspeed_*`, `heading_deg` and `flight_path_deg`")));
+        }
+        let airspeed = at.required(&[
+            ("airspeed_mps", &r.airspeed_mps, 1.0),
+            ("airspeed_fps", &r.airspeed_fps, FOOT_M),
+            ("airspeed_kt", &r.airspeed_kt, KNOT_MPS),
+        ])?;
+        let airspeed_mps = at.positive(&airspeed, "the airspeed")?;
+        let heading_rad = angle("heading_deg", &r.heading_deg, 360.0)?;
+        let flight_path_rad = angle("flight_path_deg", &r.flight_path_deg, 89.0)?;
+        let Some(trim) = trim else {
+            return Err(at.err_here("mode = \"trim\" needs a [trim] table naming the DAVE-ML variables to adjust (`adjust = [...]`)"));
+        };
+        let adjust: Vec<String> = trim
+            .get_ref()
+            .adjust
+            .get_ref()
+            .iter()
+            .map(|a| a.get_ref().clone())
+            .collect();
+        if adjust.is_empty() {
+            return Err(top.child("trim", trim.span()).err(
+                "adjust",
+                trim.get_ref().adjust.span(),
+                "name at least one DAVE-ML variable to adjust",
+            ));
+        }
+        let tat = top.child("trim", trim.span());
+        let residuals = match &trim.get_ref().zero {
+            Some(z) => name_of(
+                &[
+                    (TrimResiduals::Longitudinal, "longitudinal"),
+                    (TrimResiduals::All, "all"),
+                ],
+                z,
+                &tat,
+                "zero",
+            )?,
+            None => TrimResiduals::Longitudinal,
+        };
+        return Ok(CaseInitial::Trim(TrimCondition {
+            position,
+            airspeed_mps,
+            heading_rad,
+            flight_path_rad,
+            adjust,
+            residuals,
+        }));
+    }
+    if let Some((key, span)) = first_given(&trim_keys) {
+        return Err(at.err(key, span, format!("`{key}` belongs to mode = \"trim\"")));
+    }
+    if let Some(t) = trim {
+        return Err(top.err(
+            "trim",
+            t.span(),
+            "[trim] applies to [initial] mode = \"trim\" only",
+        ));
+    }
+    let ned = at.vector3(
+        &[
+            ("velocity_ned_mps", &r.velocity_ned_mps, 1.0),
+            ("velocity_ned_fps", &r.velocity_ned_fps, FOOT_M),
+        ],
+        "[north, east, down]",
+    )?;
+    let body = at.vector3(
+        &[
+            ("velocity_body_mps", &r.velocity_body_mps, 1.0),
+            ("velocity_body_fps", &r.velocity_body_fps, FOOT_M),
+        ],
+        "[u, v, w]",
+    )?;
+    let velocity = match (ned, body) {
+        (Some(_), Some((_, key, span))) => {
+            return Err(at.err(
+                key,
+                span,
+                "give the velocity once: in NED (`velocity_ned_*`) or in body axes (`velocity_body_*`)",
+            ));
+        }
+        (Some((v, ..)), None) => InitialVelocity::Ned(v),
+        (None, Some((v, ..))) => InitialVelocity::Body(v),
+        (None, None) => InitialVelocity::Ned(Vector3::zeros()),
+    };
+    let euler = at.degrees3("euler_deg", &r.euler_deg, "[roll, pitch, yaw]")?;
+    let body_rates_rps = at.degrees3("body_rates_dps", &r.body_rates_dps, "[p, q, r]")?;
+    let rates_relative_to = match &r.body_rates_relative_to {
+        Some(s) => name_of(&RATE_FRAMES, s, &at, "body_rates_relative_to")?,
+        None => RatesRelativeTo::Earth,
+    };
+    Ok(CaseInitial::State(GeodeticInitial {
+        position,
+        velocity,
+        euler: EulerAngles {
+            roll_rad: euler.x,
+            pitch_rad: euler.y,
+            yaw_rad: euler.z,
+        },
+        body_rates_rps,
+        rates_relative_to,
+    }))
+}
+
+fn validate_check(
+    top: &At<'_>,
+    raw: &Option<Spanned<CheckRaw>>,
+    dir: &Path,
+) -> Result<CheckSpec, FileError> {
+    let Some(raw) = raw else {
+        return Ok(CheckSpec::default());
+    };
+    let at = top.child("check", raw.span());
+    let r = raw.get_ref();
+    let mut spec = CheckSpec::default();
+    if let Some(refs) = &r.references {
+        for (i, f) in refs.get_ref().iter().enumerate() {
+            let path = resolve_data_path(dir, f.get_ref()).map_err(|tried| {
+                at.err(
+                    &format!("references[{i}]"),
+                    f.span(),
+                    format!(
+                        "cannot find `{}` (tried {}; set {NESC_DIR_VARIABLE} to the directory holding the NESC data)",
+                        f.get_ref(),
+                        tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                    ),
+                )
+            })?;
+            spec.references.push(path);
+        }
+    }
+    if let Some(n) = &r.spread_margin {
+        let v = at.finite("spread_margin", n)?;
+        if !(0.0..=1.0).contains(&v) {
+            return Err(at.err(
+                "spread_margin",
+                n.span(),
+                format!("must be within 0…1 (a fraction of the spread), got {v}"),
+            ));
+        }
+        spec.spread_margin = v;
+    }
+    if let Some(vars) = &r.variables {
+        spec.variables = vars.get_ref().iter().map(|v| v.get_ref().clone()).collect();
+    }
+    if let Some(tol) = &r.floor {
+        let tol_at = at.child("floor", tol.span());
+        for (key, value) in tol.get_ref() {
+            let v = match value {
+                toml::Value::Float(x) => *x,
+                toml::Value::Integer(n) => *n as f64,
+                other => {
+                    return Err(tol_at.err(
+                        key,
+                        tol.span(),
+                        format!(
+                            "expected a number (the column's units), got a {}",
+                            other.type_str()
+                        ),
+                    ));
+                }
+            };
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(tol_at.err(
+                    key,
+                    tol.span(),
+                    format!("must be a finite number ≥ 0, got {v}"),
+                ));
+            }
+            spec.floors.push((key.clone(), v));
+        }
+    }
+    Ok(spec)
+}
+
+const INPUT_KINDS: [(u8, &str); 4] = [(0, "step"), (1, "pulse"), (2, "doublet"), (3, "ramp")];
+
+fn validate_inputs(
+    top: &At<'_>,
+    vehicle: &Spanned<VehicleRaw>,
+    grid: Option<&FixedStep>,
+) -> Result<Vec<DrivenInput>, FileError> {
+    let mut out: Vec<DrivenInput> = Vec::new();
+    let Some(entries) = &vehicle.get_ref().inputs else {
+        return Ok(out);
+    };
+    let vat = top.child("vehicle", vehicle.span());
+    for (i, e) in entries.iter().enumerate() {
+        let at = vat.child(&format!("inputs[{i}]"), e.span());
+        let r = e.get_ref();
+        let kind = name_of(&INPUT_KINDS, &r.kind, &at, "kind")?;
+        let start_s = at.finite("start_s", &r.start_s)?;
+        if start_s < 0.0 {
+            return Err(at.err(
+                "start_s",
+                r.start_s.span(),
+                format!("must be ≥ 0, got {start_s}"),
+            ));
+        }
+        let amplitude = at.finite("amplitude", &r.amplitude)?;
+        let length = |key: &'static str, n: &Option<Num>| -> Result<f64, FileError> {
+            match n {
+                Some(n) => at.positive_num(key, n, key),
+                None => Err(at.missing(key, &[])),
+            }
+        };
+        let refuse = |key: &'static str, n: &Option<Num>| -> Result<(), FileError> {
+            match n {
+                Some(n) => Err(at.err(
+                    key,
+                    n.span(),
+                    format!("`{key}` does not belong to kind = \"{}\"", r.kind.get_ref()),
+                )),
+                None => Ok(()),
+            }
+        };
+        let component = match kind {
+            0 => {
+                refuse("width_s", &r.width_s)?;
+                refuse("duration_s", &r.duration_s)?;
+                Component::Step { start_s, amplitude }
+            }
+            1 | 2 => {
+                refuse("duration_s", &r.duration_s)?;
+                let width_s = length("width_s", &r.width_s)?;
+                if kind == 1 {
+                    Component::Pulse {
+                        start_s,
+                        width_s,
+                        amplitude,
+                    }
+                } else {
+                    Component::Doublet {
+                        start_s,
+                        width_s,
+                        amplitude,
+                    }
+                }
+            }
+            _ => {
+                refuse("width_s", &r.width_s)?;
+                let duration_s = length("duration_s", &r.duration_s)?;
+                Component::Ramp {
+                    start_s,
+                    duration_s,
+                    amplitude,
+                }
+            }
+        };
+        if let Some(grid) = grid {
+            let mut breakpoints = Vec::new();
+            component.breakpoints_s(&mut breakpoints);
+            grid.check_breakpoints(&breakpoints)
+                .map_err(|e| at.err("start_s", r.start_s.span(), e.to_string()))?;
+        }
+        let variable = r.variable.get_ref().clone();
+        match out.iter_mut().find(|d| d.variable == variable) {
+            Some(d) => d.signal.components.push(component),
+            None => out.push(DrivenInput {
+                variable,
+                signal: Signal {
+                    components: vec![component],
+                },
+            }),
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,243 @@
+//! `windaxis check-case`: fly a DAVE-ML vehicle scenario (a NESC check case), write its MCAP and
+//! NESC-format CSV, and compare with reference trajectories.
+
+use std::path::{Path, PathBuf};
+
+use windaxis_log::{LogSettings, McapLog, ModelKind, RunInfo};
+use windaxis_scenario::check_case::{PreparedCase, case_table, prepare_case};
+use windaxis_scenario::daveml_scenario::{DavemlScenario, load_daveml_scenario};
+use windaxis_scenario::daveml_trim::TrimResult;
+use windaxis_scenario::nesc::{self, CaseReport, Floors, Reference, Table};
+use windaxis_scenario::run::StopReason;
+
+use crate::Failure;
+
+pub fn load(path: &Path) -> Result<DavemlScenario, Failure> {
+    load_daveml_scenario(path).map_err(|e| Failure::input(e.to_string()))
+}
+
+fn default_output(s: &DavemlScenario, extension: &str) -> PathBuf {
+    let stem = s
+        .path
+        .file_stem()
+        .map_or("case".into(), |n| n.to_string_lossy().into_owned());
+    PathBuf::from("out").join(format!("{stem}.{extension}"))
+}
+
+fn create_parent(path: &Path) -> Result<(), Failure> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Failure::input(format!("{}: cannot create: {e}", dir.display())))?;
+    }
+    Ok(())
+}
+
+/// Flies the case into an MCAP; returns its NESC table. A failed run still leaves a complete
+/// MCAP (and the returned table) up to the failure.
+pub fn fly(
+    s: &DavemlScenario,
+    case: &PreparedCase,
+    mcap: &Path,
+) -> Result<(Table, StopReason), Failure> {
+    create_parent(mcap)?;
+    let io = |e: windaxis_log::LogError| Failure::input(format!("{}: {e}", mcap.display()));
+    let mut log = McapLog::create(
+        mcap,
+        LogSettings {
+            start_time_unix_ns: s.simulation.start_time_unix_ns,
+            scene_every: 10,
+        },
+    )
+    .map_err(io)?;
+    log.attach(
+        &s.path
+            .file_name()
+            .map_or("scenario.toml".into(), |n| n.to_string_lossy().into_owned()),
+        "application/toml",
+        s.text.as_bytes(),
+    )
+    .map_err(io)?;
+    for f in &s.vehicle_files {
+        let bytes = std::fs::read(f)
+            .map_err(|e| Failure::input(format!("{}: cannot read: {e}", f.display())))?;
+        let name = f
+            .file_name()
+            .map_or("vehicle.dml".into(), |n| n.to_string_lossy().into_owned());
+        log.attach(&name, "application/xml", &bytes).map_err(io)?;
+    }
+    let run = log.add_run(RunInfo {
+        name: "daveml".into(),
+        // The DAVE-ML tables are functions of body rates: the legacy meaning of the rate parts.
+        model: ModelKind::Legacy,
+        coefficient_names: ["CX", "CY", "CZ", "Cl", "Cm", "Cn"].map(String::from),
+        description: format!("DAVE-ML vehicle: {}", file_list(s)),
+    });
+    let interrupt = crate::scenario_cmd::interrupt_flag();
+    let (table, end) = case_table(s, case, &interrupt, &mut |sample| {
+        log.log_state(run, sample).map_err(|e| e.to_string())
+    });
+    log.finish().map_err(io)?;
+    Ok((table, end.reason))
+}
+
+fn file_list(s: &DavemlScenario) -> String {
+    s.vehicle_files
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn write_table(table: &Table, path: &Path) -> Result<(), Failure> {
+    create_parent(path)?;
+    let file = std::fs::File::create(path)
+        .map_err(|e| Failure::input(format!("{}: cannot create: {e}", path.display())))?;
+    nesc::write_csv(table, std::io::BufWriter::new(file))
+        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))
+}
+
+/// `windaxis run` of a DAVE-ML vehicle scenario: MCAP and (if asked) the NESC CSV.
+pub fn run(path: &Path, mcap: Option<PathBuf>, csv: Option<PathBuf>) -> Result<(), Failure> {
+    let s = load(path)?;
+    let case = prepare_case(&s).map_err(Failure::input)?;
+    let mcap = mcap
+        .or(s.output.mcap.clone())
+        .unwrap_or_else(|| default_output(&s, "mcap"));
+    let (table, reason) = fly(&s, &case, &mcap)?;
+    if let Some(csv) = csv.or(s.output.csv.clone()) {
+        write_table(&table, &csv)?;
+        println!("wrote {}", csv.display());
+    }
+    println!(
+        "wrote {} ({} samples): {reason}",
+        mcap.display(),
+        table.len()
+    );
+    match reason {
+        StopReason::Failed(e) => Err(Failure::run(format!("{}: {e}", s.path.display()))),
+        _ => Ok(()),
+    }
+}
+
+pub fn check_case(
+    path: &Path,
+    references: Vec<PathBuf>,
+    mcap: Option<PathBuf>,
+    csv: Option<PathBuf>,
+    as_json: bool,
+) -> Result<(), Failure> {
+    let s = load(path)?;
+    let case = prepare_case(&s).map_err(Failure::input)?;
+    if let Some(t) = &case.trim {
+        eprintln!("{}", trim_text(t));
+    }
+    for (file, var_id, name) in case.dynamics.load_model.unfed_inputs() {
+        eprintln!(
+            "note: {file}: input `{var_id}` ({name}) is fed by nothing; it keeps its initial value"
+        );
+    }
+    let reference_paths = if references.is_empty() {
+        s.check.references.clone()
+    } else {
+        references
+    };
+    let refs = reference_paths
+        .iter()
+        .map(|p| Reference::read(p).map_err(|e| Failure::input(e.to_string())))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mcap = mcap
+        .or(s.output.mcap.clone())
+        .unwrap_or_else(|| default_output(&s, "mcap"));
+    let csv = csv
+        .or(s.output.csv.clone())
+        .unwrap_or_else(|| default_output(&s, "csv"));
+    let (table, reason) = fly(&s, &case, &mcap)?;
+    write_table(&table, &csv)?;
+    if let StopReason::Failed(e) = &reason {
+        return Err(Failure::run(format!(
+            "{}: the run failed at t = {} s: {e} (MCAP {} and CSV {} hold the run up to there)",
+            s.path.display(),
+            table.time_s.last().copied().unwrap_or(0.0),
+            mcap.display(),
+            csv.display()
+        )));
+    }
+    if refs.is_empty() {
+        println!(
+            "wrote {} and {}; no references given (--reference or [check] references)",
+            mcap.display(),
+            csv.display()
+        );
+        return Ok(());
+    }
+    let floors = Floors {
+        overrides: s.check.floors.iter().cloned().collect(),
+        spread_margin: s.check.spread_margin,
+    };
+    let mut report =
+        nesc::compare(&table, &refs, &floors).map_err(|e| Failure::run(e.to_string()))?;
+    if !s.check.variables.is_empty() {
+        report
+            .variables
+            .retain(|v| s.check.variables.contains(&v.name));
+    }
+    print_report(&s, &report, &mcap, &csv, as_json);
+    if report.passed() {
+        Ok(())
+    } else {
+        Err(Failure::run(format!(
+            "{}: outside tolerance: {}",
+            s.path.display(),
+            report
+                .variables
+                .iter()
+                .filter(|v| v.verdict == nesc::Verdict::Fail)
+                .map(|v| v.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )))
+    }
+}
+
+fn print_report(s: &DavemlScenario, report: &CaseReport, mcap: &Path, csv: &Path, as_json: bool) {
+    if as_json {
+        let value = serde_json::json!({
+            "schema": "windaxis.check_case.v1",
+            "scenario": s.path.display().to_string(),
+            "name": s.name,
+            "mcap": mcap.display().to_string(),
+            "csv": csv.display().to_string(),
+            "passed": report.passed(),
+            "report": report,
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&value).expect("JSON of numbers")
+        );
+    } else {
+        println!("{} — {}", s.name, s.description.as_deref().unwrap_or(""));
+        println!("wrote {} and {}", mcap.display(), csv.display());
+        print!("{}", report.to_text());
+        println!("{}", if report.passed() { "PASS" } else { "FAIL" });
+    }
+}
+
+fn trim_text(t: &TrimResult) -> String {
+    let adjusted: Vec<String> = t
+        .adjusted
+        .iter()
+        .map(|(n, v, u)| format!("{n} = {v:.10} {u}"))
+        .collect();
+    format!(
+        "trim ({} iterations): alpha = pitch - flight path = {:.10} deg, {}; residual u', v', w' = {:.2e}, {:.2e}, {:.2e} m/s2, p', q', r' = {:.2e}, {:.2e}, {:.2e} rad/s2",
+        t.iterations,
+        t.alpha_rad.to_degrees(),
+        adjusted.join(", "),
+        t.residual[0],
+        t.residual[1],
+        t.residual[2],
+        t.residual[3],
+        t.residual[4],
+        t.residual[5]
+    )
+}

@@ -1,0 +1,286 @@
+//! NESC 6-DOF check cases 1, 2, 3, 4, 6 and 9 (NASA/TM-2015-218675): each scenario in
+//! scenarios/nesc/ flown by `windaxis check-case` and compared with the NESC reference
+//! trajectories (SIM 04, 05, 06 are the consensus; data in $WINDAXIS_NESC_DIR, default
+//! ../shared/nesc). Pass = max |ours − reference| ≤ max(spread, floor) per variable, the
+//! criterion of the issue (floors: altitude 0.01 ft, angles 0.01°, rates 0.001 °/s, velocities
+//! 0.01 ft/s).
+
+mod common;
+
+use std::path::PathBuf;
+
+use common::{root, scratch, windaxis};
+
+/// The NESC data directory, or None (skip, loudly) outside CI.
+fn nesc_dir() -> Option<PathBuf> {
+    let dir = match std::env::var_os("WINDAXIS_NESC_DIR") {
+        Some(d) if !d.is_empty() => PathBuf::from(d),
+        _ => root().join("../shared/nesc"),
+    };
+    if dir.join("data").is_dir() {
+        return Some(dir);
+    }
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "CI=true but the NESC data is not at {} (set WINDAXIS_NESC_DIR)",
+        dir.display()
+    );
+    eprintln!(
+        "\n==========\nSKIPPED: NESC check cases need the NESC data ({} not found; set WINDAXIS_NESC_DIR)\n==========\n",
+        dir.display()
+    );
+    None
+}
+
+fn check(case: &str) -> serde_json::Value {
+    let Some(dir) = nesc_dir() else {
+        return serde_json::Value::Null;
+    };
+    let mcap = scratch("nesc", &format!("{case}.mcap"));
+    let csv = scratch("nesc", &format!("{case}.csv"));
+    let out = windaxis()
+        .current_dir(root())
+        .env("WINDAXIS_NESC_DIR", &dir)
+        .args([
+            "check-case",
+            &format!("scenarios/nesc/{case}.toml"),
+            "--json",
+            "-o",
+        ])
+        .arg(&mcap)
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{case}: exit {:?}\n{}\n{stdout}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["passed"], true);
+    // A real MCAP: it reads back through the same verifier the log tests use.
+    let summary = windaxis_log::verify::verify(&std::fs::read(&mcap).unwrap()).unwrap();
+    let state = &summary.channels["/daveml/state"];
+    assert!(state.messages > 100, "{summary:?}");
+    json
+}
+
+/// The variables every case must judge (not merely show), and the report's own numbers.
+fn assert_judged(json: &serde_json::Value, names: &[&str]) {
+    if json.is_null() {
+        return;
+    }
+    let vars = json["report"]["variables"].as_array().unwrap();
+    for name in names {
+        let v = vars
+            .iter()
+            .find(|v| v["name"] == *name)
+            .unwrap_or_else(|| panic!("{name} not compared"));
+        assert_eq!(v["verdict"], "pass", "{v:#}");
+        let tolerance = v["tolerance"].as_f64().unwrap();
+        for r in v["per_reference"].as_array().unwrap() {
+            if r["consensus"] == true {
+                let d = r["max_abs_diff"].as_f64().unwrap();
+                assert!(
+                    d <= tolerance,
+                    "{name} vs {}: {d} > {tolerance}",
+                    r["label"]
+                );
+            }
+        }
+    }
+}
+
+const TRANSLATION: [&str; 7] = [
+    "altitudeMsl_ft",
+    "latitude_deg",
+    "longitude_deg",
+    "feVelocity_ft_s_X",
+    "feVelocity_ft_s_Y",
+    "feVelocity_ft_s_Z",
+    "localGravity_ft_s2",
+];
+const ROTATION: [&str; 6] = [
+    "eulerAngle_deg_Yaw",
+    "eulerAngle_deg_Pitch",
+    "eulerAngle_deg_Roll",
+    "bodyAngularRateWrtEi_deg_s_Roll",
+    "bodyAngularRateWrtEi_deg_s_Pitch",
+    "bodyAngularRateWrtEi_deg_s_Yaw",
+];
+
+#[test]
+fn case_01_dropped_sphere_wgs84() {
+    let j = check("atmos_01_dropped_sphere");
+    assert_judged(&j, &TRANSLATION);
+    assert_judged(&j, &ROTATION);
+}
+
+#[test]
+fn case_02_tumbling_brick_no_damping() {
+    let j = check("atmos_02_tumbling_brick_no_damping");
+    assert_judged(&j, &TRANSLATION);
+    assert_judged(&j, &ROTATION);
+}
+
+#[test]
+fn case_03_tumbling_brick_with_damping() {
+    let j = check("atmos_03_tumbling_brick_damping");
+    assert_judged(&j, &TRANSLATION);
+    assert_judged(&j, &ROTATION);
+    assert_judged(
+        &j,
+        &[
+            "aero_bodyMoment_ftlbf_L",
+            "aero_bodyMoment_ftlbf_M",
+            "aero_bodyMoment_ftlbf_N",
+        ],
+    );
+}
+
+#[test]
+fn case_04_dropped_sphere_round_nonrotating_earth() {
+    let j = check("atmos_04_dropped_sphere_round_nonrotating");
+    assert_judged(&j, &TRANSLATION);
+    assert_judged(&j, &ROTATION);
+    assert_judged(
+        &j,
+        &["aero_bodyForce_lbf_X", "dynamicPressure_lbf_ft2", "mach"],
+    );
+}
+
+#[test]
+fn case_06_dropped_sphere_ellipsoidal_earth() {
+    let j = check("atmos_06_dropped_sphere_ellipsoidal");
+    assert_judged(&j, &TRANSLATION);
+    assert_judged(&j, &ROTATION);
+}
+
+#[test]
+fn case_09_eastward_cannonball() {
+    let j = check("atmos_09_eastward_cannonball");
+    assert_judged(&j, &TRANSLATION);
+    assert_judged(&j, &ROTATION);
+    assert_judged(
+        &j,
+        &[
+            "aero_bodyForce_lbf_X",
+            "aero_bodyForce_lbf_Z",
+            "dynamicPressure_lbf_ft2",
+        ],
+    );
+}
+
+/// Case 11: the F-16 trimmed by windaxis over the rotating Earth reproduces the references'
+/// initial pitch (SIM 05 2.638926°, SIM 04 2.638726°: Atmos_11_sim_0{4,5}.csv, t = 0) and flies
+/// 180 s within their spread (altitude ≈ 0.15 ft).
+#[test]
+fn case_11_f16_trim_and_180_s_of_flight() {
+    let j = check("atmos_11_trim_check_subsonic_f16");
+    assert_judged(&j, &TRANSLATION[..6]);
+    assert_judged(&j, &ROTATION);
+    assert_judged(
+        &j,
+        &["aero_bodyForce_lbf_X", "aero_bodyForce_lbf_Z", "mach"],
+    );
+    let Some(dir) = nesc_dir() else { return };
+    let out = windaxis()
+        .current_dir(root())
+        .env("WINDAXIS_NESC_DIR", &dir)
+        .args([
+            "check-case",
+            "scenarios/nesc/atmos_11_trim_check_subsonic_f16.toml",
+            "-o",
+        ])
+        .arg(scratch("nesc", "trim11.mcap"))
+        .arg("--csv")
+        .arg(scratch("nesc", "trim11.csv"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let alpha: f64 = stderr
+        .split("pitch - flight path = ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no trim line in: {stderr}"));
+    assert!((alpha - 2.638_926).abs() < 5e-5, "trim pitch {alpha}°");
+    // The longitudinal residuals are zeroed (u̇, ẇ to 1e-10 m/s²).
+    assert!(stderr.contains("residual u', v', w' = "), "{stderr}");
+}
+
+/// Case 13.1: the F-16 with its SAS and autopilot from F16_control.dml, trimmed with the loop
+/// closed, climbs on a +100 ft altitude command within the SIM 04/05 spread.
+#[test]
+fn case_13p1_f16_closed_loop_altitude_change() {
+    let j = check("atmos_13p1_subsonic_altitude_change_f16");
+    assert_judged(&j, &TRANSLATION[..6]);
+    assert_judged(&j, &ROTATION);
+}
+
+fn write_scenario(name: &str, text: &str) -> PathBuf {
+    let path = scratch("nesc", name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const MINIMAL: &str = r#"schema_version = 1
+name = "bad"
+
+[vehicle]
+daveml = ["models/cannonball_aero.dml", "models/cannonball_inertia.dml"]
+
+[earth]
+model = "wgs84"
+
+[initial]
+altitude_ft = 1000.0
+
+[simulation]
+duration_s = 1.0
+"#;
+
+fn expect_input_error(name: &str, text: &str, needle: &str) {
+    let Some(dir) = nesc_dir() else { return };
+    let path = write_scenario(name, text);
+    let out = windaxis()
+        .env("WINDAXIS_NESC_DIR", &dir)
+        .arg("check-case")
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(needle), "expected `{needle}` in: {stderr}");
+    assert!(stderr.contains(&path.display().to_string()), "{stderr}");
+}
+
+#[test]
+fn bad_daveml_scenarios_are_input_errors_naming_line_and_field() {
+    expect_input_error(
+        "unknown_earth.toml",
+        &MINIMAL.replace("model = \"wgs84\"", "model = \"wgs72\""),
+        ":8:9: earth.model: unknown value \"wgs72\"",
+    );
+    expect_input_error(
+        "missing_file.toml",
+        &MINIMAL.replace("cannonball_aero.dml", "no_such.dml"),
+        "vehicle.daveml[0]: cannot find `models/no_such.dml`",
+    );
+    expect_input_error(
+        "unknown_constant.toml",
+        &MINIMAL.replace(
+            "cannonball_inertia.dml\"]",
+            "cannonball_inertia.dml\"]\nset = { noSuchVariable = 1.0 }",
+        ),
+        "`noSuchVariable` names no free variable",
+    );
+    expect_input_error(
+        "sphere_key_on_wgs84.toml",
+        &MINIMAL.replace("model = \"wgs84\"", "model = \"wgs84\"\nradius_ft = 1.0"),
+        "earth.radius_ft",
+    );
+}
