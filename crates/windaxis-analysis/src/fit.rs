@@ -1,9 +1,9 @@
-//! Fits of a response's shape: a damped sinusoid (period, damping ratio) or an exponential
-//! (time constant), by variable projection — for fixed nonlinear parameters (σ, ω) or λ the
-//! model is linear in its amplitudes, solved exactly; the nonlinear ones are found by
-//! Levenberg–Marquardt on the projected residual.
+//! Fits of a response's shape: a damped sinusoid (period, damping ratio), an exponential
+//! (time constant), or several modes shared by several signals ([`modal_sum`]), by variable
+//! projection — for fixed nonlinear parameters (σ, ω, λ) the model is linear in its amplitudes,
+//! solved exactly; the nonlinear ones are found by Levenberg–Marquardt on the projected residual.
 
-use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
+use nalgebra::{DMatrix, DVector, Vector2};
 
 /// y(t) ≈ c + e^(−σ τ) (a cos ωτ + b sin ωτ), τ = t − t₀.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -57,38 +57,40 @@ fn total_sum_of_squares(y: &[f64]) -> f64 {
     y.iter().map(|v| (v - mean).powi(2)).sum()
 }
 
-/// Minimises `cost(p)` over two parameters by Levenberg–Marquardt on a numerical Hessian of the
-/// residual vector `residual(p)`.
-fn minimise2(
-    mut p: Vector2<f64>,
-    residual: &dyn Fn(&Vector2<f64>) -> Option<DVector<f64>>,
-) -> Option<Vector2<f64>> {
+/// Minimises |residual(p)|² by Levenberg–Marquardt on a numerical Jacobian of the residual
+/// vector (any number of parameters).
+fn minimise(
+    mut p: DVector<f64>,
+    residual: &dyn Fn(&DVector<f64>) -> Option<DVector<f64>>,
+) -> Option<DVector<f64>> {
+    let m = p.len();
     let mut r = residual(&p)?;
     let mut lambda = 1e-3;
     for _ in 0..200 {
         let n = r.len();
-        let mut jac = DMatrix::<f64>::zeros(n, 2);
-        for j in 0..2 {
+        let mut jac = DMatrix::<f64>::zeros(n, m);
+        for j in 0..m {
             let h = 1e-7 * p[j].abs().max(1e-3);
-            let mut up = p;
+            let mut up = p.clone();
             up[j] += h;
-            let mut dn = p;
+            let mut dn = p.clone();
             dn[j] -= h;
             let d = (residual(&up)? - residual(&dn)?) / (2.0 * h);
             jac.set_column(j, &d);
         }
-        let jtj: Matrix2<f64> = (jac.transpose() * &jac).fixed_view::<2, 2>(0, 0).into();
-        let jtr: Vector2<f64> = (jac.transpose() * &r).fixed_rows::<2>(0).into();
+        let jtj = jac.transpose() * &jac;
+        let jtr = jac.transpose() * &r;
         let mut improved = false;
         for _ in 0..40 {
-            let mut m = jtj;
-            m[(0, 0)] += lambda * jtj[(0, 0)].max(1e-300);
-            m[(1, 1)] += lambda * jtj[(1, 1)].max(1e-300);
-            let Some(step) = m.lu().solve(&(-jtr)) else {
+            let mut a = jtj.clone();
+            for i in 0..m {
+                a[(i, i)] += lambda * jtj[(i, i)].max(1e-300);
+            }
+            let Some(step) = a.lu().solve(&(-&jtr)) else {
                 lambda *= 10.0;
                 continue;
             };
-            let trial = p + step;
+            let trial = &p + &step;
             if let Some(rt) = residual(&trial)
                 && rt.norm_squared() < r.norm_squared()
             {
@@ -111,6 +113,15 @@ fn minimise2(
         }
     }
     Some(p)
+}
+
+/// [`minimise`] over two parameters.
+fn minimise2(
+    p: Vector2<f64>,
+    residual: &dyn Fn(&Vector2<f64>) -> Option<DVector<f64>>,
+) -> Option<Vector2<f64>> {
+    let r = |q: &DVector<f64>| residual(&Vector2::new(q[0], q[1]));
+    minimise(DVector::from_column_slice(p.as_slice()), &r).map(|q| Vector2::new(q[0], q[1]))
 }
 
 /// Fits a damped sinusoid to (t, y) samples.
@@ -253,6 +264,113 @@ pub fn exponential(t: &[f64], y: &[f64]) -> Result<Exponential, FitError> {
     })
 }
 
+/// One oscillatory mode of a [`ModalFit`]: e^(−στ)(a cos ωτ + b sin ωτ) per signal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FittedOscillation {
+    pub decay_rate_per_s: f64,
+    pub angular_frequency_rps: f64,
+    pub period_s: f64,
+    pub damping_ratio: f64,
+    pub natural_frequency_rps: f64,
+}
+
+/// Several signals fitted with shared modes: signal k ≈ c_k + Σ oscillations + Σ_j d_kj e^(λ_j τ)
+/// (τ = t − t₀; the amplitudes are per signal, the rates σ, ω, λ shared).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalFit {
+    pub oscillations: Vec<FittedOscillation>,
+    /// The real roots λ_j (1/s).
+    pub rates_per_s: Vec<f64>,
+    /// 1 − SS_res / SS_tot over all signals, each normalised by its own SS_tot.
+    pub r_squared: f64,
+}
+
+/// Fits `signals` (each sampled at `t`) with `oscillations.len()` damped sinusoids (started at
+/// (σ, ω)) and `rates.len()` exponentials (started at λ) shared by all signals, by variable
+/// projection: for fixed (σ, ω, λ) the offsets and amplitudes of every signal are a linear
+/// least-squares solve; the nonlinear parameters are found by Levenberg–Marquardt on the
+/// projected residual. Each signal is normalised by its own RMS deviation so all weigh alike.
+pub fn modal_sum(
+    t: &[f64],
+    signals: &[&[f64]],
+    oscillations: &[(f64, f64)],
+    rates: &[f64],
+) -> Result<ModalFit, FitError> {
+    let n = signals.iter().map(|s| s.len()).fold(t.len(), usize::min);
+    let params = 2 * oscillations.len() + rates.len();
+    if n < 4 * (params + 1) {
+        return Err(FitError::TooFewSamples(n));
+    }
+    let t0 = t[0];
+    let mut ys = Vec::with_capacity(signals.len());
+    for s in signals {
+        let sst = total_sum_of_squares(&s[..n]);
+        if sst <= 0.0 {
+            return Err(FitError::Constant);
+        }
+        let scale = (sst / n as f64).sqrt();
+        ys.push(DVector::from_iterator(n, s[..n].iter().map(|v| v / scale)));
+    }
+    let no = oscillations.len();
+    let basis = |p: &DVector<f64>| {
+        DMatrix::from_fn(n, 1 + params, |i, j| {
+            let tau = t[i] - t0;
+            match j {
+                0 => 1.0,
+                j if j <= 2 * no => {
+                    let k = (j - 1) / 2;
+                    let (sigma, omega) = (p[2 * k], p[2 * k + 1]);
+                    let e = (-sigma * tau).exp();
+                    if (j - 1) % 2 == 0 {
+                        e * (omega * tau).cos()
+                    } else {
+                        e * (omega * tau).sin()
+                    }
+                }
+                j => (p[j - 1] * tau).exp(),
+            }
+        })
+    };
+    let residual = |p: &DVector<f64>| -> Option<DVector<f64>> {
+        let b = basis(p);
+        let mut out = DVector::zeros(n * ys.len());
+        for (k, y) in ys.iter().enumerate() {
+            let (coef, _) = linear_fit(&b, y)?;
+            out.rows_mut(k * n, n).copy_from(&(&b * coef - y));
+        }
+        out.iter().all(|v| v.is_finite()).then_some(out)
+    };
+    let mut p0 = DVector::zeros(params);
+    for (k, (sigma, omega)) in oscillations.iter().enumerate() {
+        p0[2 * k] = *sigma;
+        p0[2 * k + 1] = *omega;
+    }
+    for (j, lambda) in rates.iter().enumerate() {
+        p0[2 * no + j] = *lambda;
+    }
+    let p = minimise(p0, &residual).ok_or(FitError::NoConvergence)?;
+    let ss = residual(&p).ok_or(FitError::NoConvergence)?.norm_squared();
+    // Each normalised signal has SS_tot = n.
+    let sst = (n * ys.len()) as f64;
+    Ok(ModalFit {
+        oscillations: (0..no)
+            .map(|k| {
+                let (sigma, omega) = (p[2 * k], p[2 * k + 1].abs());
+                let wn = (sigma * sigma + omega * omega).sqrt();
+                FittedOscillation {
+                    decay_rate_per_s: sigma,
+                    angular_frequency_rps: omega,
+                    period_s: std::f64::consts::TAU / omega,
+                    damping_ratio: sigma / wn,
+                    natural_frequency_rps: wn,
+                }
+            })
+            .collect(),
+        rates_per_s: (0..rates.len()).map(|j| p[2 * no + j]).collect(),
+        r_squared: 1.0 - ss / sst,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -299,6 +417,34 @@ mod tests {
             );
             assert!((f.amplitude - a).abs() < 1e-6);
         }
+    }
+
+    #[test]
+    fn recovers_shared_modes_from_two_signals() {
+        // One oscillation (σ 0.006, ω 0.94: a lightly damped Dutch roll) and two real roots
+        // (−0.87 and −0.017: roll and spiral), with different amplitudes in each signal.
+        let t: Vec<f64> = (0..3000).map(|i| i as f64 * 0.02).collect();
+        let y = |a: f64, b: f64, c: f64, d: f64| -> Vec<f64> {
+            t.iter()
+                .map(|&t| {
+                    0.1 + (-0.006 * t).exp() * (a * (0.94 * t).cos() + b * (0.94 * t).sin())
+                        + c * (-0.87 * t).exp()
+                        + d * (-0.017 * t).exp()
+                })
+                .collect()
+        };
+        let (y1, y2) = (y(1.0, 0.3, -2.0, 0.5), y(0.2, -0.1, 0.7, 3.0));
+        // Started 20–30 % away from the true rates.
+        let f = modal_sum(&t, &[&y1, &y2], &[(0.008, 0.75)], &[-1.1, -0.013]).unwrap();
+        let o = f.oscillations[0];
+        assert!((o.decay_rate_per_s - 0.006).abs() < 1e-9, "{f:?}");
+        assert!((o.angular_frequency_rps - 0.94).abs() < 1e-9);
+        assert!((f.rates_per_s[0] + 0.87).abs() < 1e-8 && (f.rates_per_s[1] + 0.017).abs() < 1e-9);
+        assert!(f.r_squared > 1.0 - 1e-12);
+        assert_eq!(
+            modal_sum(&t[..10], &[&y1[..10]], &[(0.01, 1.0)], &[-1.0]),
+            Err(FitError::TooFewSamples(10))
+        );
     }
 
     #[test]
