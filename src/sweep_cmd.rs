@@ -1,46 +1,283 @@
-//! `windaxis sweep`: a parameter sweep of a scenario into a results table (CSV).
+//! `windaxis sweep`: a campaign (grid sweeps, Monte Carlo) of a scenario into a results table
+//! (CSV) written row by row as runs finish, so an interrupted campaign resumes (`--resume`);
+//! and `windaxis merge` of shard tables.
 
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
-use windaxis_scenario::campaign::{Campaign, Metric, Shard, Sweep};
+use windaxis_scenario::campaign::{
+    AnyMetric, Campaign, Metric, MonteCarlo, RunOptions, RunResult, Shard, Sweep, Vary, file,
+    merge_tables, parse_metric, write_atomically,
+};
 
 use crate::Failure;
 use crate::scenario_cmd::load;
 
-pub fn run(
-    scenario: &Path,
-    sweeps: &[String],
-    metrics: &[String],
-    shard: Option<&str>,
+/// The arguments of `windaxis sweep` (docs/scenario-format.md, "Sweeps").
+#[derive(clap::Args)]
+pub struct SweepArgs {
+    scenario: PathBuf,
+    /// PATH=MIN:MAX:N: N values from MIN to MAX (N = 1: MIN); repeat for a cartesian product
+    /// (the first sweep varies slowest).
+    #[arg(long = "sweep", value_name = "PATH=MIN:MAX:N")]
+    sweeps: Vec<String>,
+    /// N Monte Carlo samples at every grid point (needs --seed and at least one --vary).
+    #[arg(long, value_name = "N")]
+    monte_carlo: Option<usize>,
+    /// The campaign seed (0 … 2^64 − 1): sample k draws from xoshiro256** seeded through
+    /// SplitMix64 from (seed, k).
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// PATH=normal:MEAN,SD[,MIN,MAX] (truncated to [MIN, MAX]; an empty bound is none) or
+    /// PATH=uniform:MIN,MAX: a field drawn per Monte Carlo sample; repeatable.
+    #[arg(long = "vary", value_name = "PATH=DIST")]
+    vary: Vec<String>,
+    /// A sweep file (TOML: [[sweep]], [monte_carlo] with [[monte_carlo.vary]], metrics); the
+    /// command-line sweeps and varied fields are added after the file's.
+    #[arg(long, value_name = "FILE")]
+    sweep_file: Option<PathBuf>,
+    /// SIGNAL:peak|rms|final (peak |x − x(0)|, RMS of x − x(0), final x) or MODE:QUANTITY
+    /// (e.g. dutch_roll:damping_ratio, at the run's trim); repeatable.
+    /// Default: the sweep file's, else beta_deg:peak and roll_deg:final.
+    #[arg(long = "metric", value_name = "METRIC")]
+    metrics: Vec<String>,
+    /// K/N: fly only the runs with index % N == K − 1 (K from 1).
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Write one MCAP per run and model: DIR/run_<index, 6 digits>_<model>.mcap.
+    #[arg(long, value_name = "DIR")]
+    mcap_dir: Option<PathBuf>,
+    /// Continue an interrupted campaign: keep the finished runs of the results table, fly the
+    /// others.
+    #[arg(long)]
+    resume: bool,
+    /// Report progress on stderr even when it is not a terminal (a line every 10 s).
+    #[arg(long)]
+    progress: bool,
+    /// Results table (default out/<scenario>_sweep.csv).
+    #[arg(short, long)]
     output: Option<PathBuf>,
-) -> Result<(), Failure> {
-    let s = load(scenario)?;
+}
+
+/// The campaign of the arguments: the sweep file's entries, then the command line's.
+fn campaign(a: &SweepArgs, s: &windaxis_scenario::Scenario) -> Result<Campaign, Failure> {
     let axes = s.aircraft.aero.force_axes;
-    let sweeps = sweeps
-        .iter()
-        .map(|spec| Sweep::parse(spec, &s))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(Failure::input)?;
-    let metrics = if metrics.is_empty() {
-        Metric::defaults(axes)
-    } else {
-        metrics
-            .iter()
-            .map(|m| Metric::parse(m, axes))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(Failure::input)?
+    let from_file = match &a.sweep_file {
+        Some(p) => file::load(p, s).map_err(|e| Failure::input(e.to_string()))?,
+        None => file::SweepFile::default(),
     };
-    let shard = shard
+    let mut sweeps = from_file.sweeps;
+    for spec in &a.sweeps {
+        sweeps.push(Sweep::parse(spec, s).map_err(Failure::input)?);
+    }
+    let (file_mc, mut vary) = match from_file.monte_carlo {
+        Some(mc) => (Some((mc.runs, mc.seed)), mc.vary),
+        None => (None, Vec::new()),
+    };
+    for spec in &a.vary {
+        vary.push(Vary::parse(spec, s).map_err(Failure::input)?);
+    }
+    let runs = a.monte_carlo.or(file_mc.map(|m| m.0));
+    let seed = a.seed.or(file_mc.map(|m| m.1));
+    let monte_carlo = match (runs, seed, vary.is_empty()) {
+        (None, _, true) => None,
+        (None, _, false) => {
+            return Err(Failure::input(
+                "--vary needs --monte-carlo N (the number of samples)",
+            ));
+        }
+        (Some(_), None, _) => {
+            return Err(Failure::input(
+                "--monte-carlo needs --seed S (the campaign seed, for reproducible draws)",
+            ));
+        }
+        (Some(_), Some(_), true) => {
+            return Err(Failure::input(
+                "--monte-carlo needs at least one --vary PATH=DIST (or [[monte_carlo.vary]] in a sweep file)",
+            ));
+        }
+        (Some(0), Some(_), false) => {
+            return Err(Failure::input("--monte-carlo N: N must be ≥ 1"));
+        }
+        (Some(runs), Some(seed), false) => Some(MonteCarlo { runs, seed, vary }),
+    };
+    if sweeps.is_empty() && monte_carlo.is_none() {
+        return Err(Failure::input(
+            "nothing to vary: give --sweep PATH=MIN:MAX:N, --monte-carlo N --seed S --vary PATH=DIST, or --sweep-file FILE",
+        ));
+    }
+    let (metrics, mode_metrics) = if !a.metrics.is_empty() {
+        let (mut signals, mut modes) = (Vec::new(), Vec::new());
+        for spec in &a.metrics {
+            match parse_metric(spec, axes).map_err(Failure::input)? {
+                AnyMetric::Signal(m) => signals.push(m),
+                AnyMetric::Mode(m) => modes.push(m),
+            }
+        }
+        (signals, modes)
+    } else {
+        from_file
+            .metrics
+            .unwrap_or_else(|| (Metric::defaults(axes), Vec::new()))
+    };
+    if !mode_metrics.is_empty()
+        && matches!(
+            s.initial,
+            windaxis_scenario::scenario::Initial::State { .. }
+        )
+    {
+        return Err(Failure::input(format!(
+            "{}: mode metrics need a trim [initial] (mode = \"trim\"): the linear model is taken at the run's trim",
+            s.path.display()
+        )));
+    }
+    let shard = a
+        .shard
+        .as_deref()
         .map(Shard::parse)
         .transpose()
         .map_err(Failure::input)?;
-    let campaign = Campaign {
+    let c = Campaign {
         sweeps,
         metrics,
         shard,
+        monte_carlo,
+        mode_metrics,
     };
-    let output = output.unwrap_or_else(|| {
+    c.check().map_err(Failure::input)?;
+    Ok(c)
+}
+
+/// Progress on stderr: a bar with ETA on a terminal, lines every 10 s with `--progress`
+/// elsewhere, nothing otherwise.
+enum Progress {
+    Bar(indicatif::ProgressBar),
+    Lines {
+        start: Instant,
+        last: Mutex<Instant>,
+        total: usize,
+        done: AtomicUsize,
+    },
+    Off,
+}
+
+impl Progress {
+    fn new(total: usize, forced: bool) -> Progress {
+        if std::io::stderr().is_terminal() {
+            let bar = indicatif::ProgressBar::new(total as u64);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "[{bar:40}] {pos}/{len} runs, {elapsed} elapsed, eta {eta}",
+                )
+                .expect("static template")
+                .progress_chars("=> "),
+            );
+            Progress::Bar(bar)
+        } else if forced {
+            Progress::Lines {
+                start: Instant::now(),
+                last: Mutex::new(Instant::now()),
+                total,
+                done: AtomicUsize::new(0),
+            }
+        } else {
+            Progress::Off
+        }
+    }
+
+    fn tick(&self) {
+        match self {
+            Progress::Bar(b) => b.inc(1),
+            Progress::Lines {
+                start,
+                last,
+                total,
+                done,
+            } => {
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                let mut last = last.lock().expect("no panics under the lock");
+                if last.elapsed() >= Duration::from_secs(10) || n == *total {
+                    *last = Instant::now();
+                    let elapsed = start.elapsed().as_secs_f64();
+                    let eta = elapsed / n as f64 * (total - n) as f64;
+                    eprintln!("progress: {n}/{total} runs, {elapsed:.0} s elapsed, eta {eta:.0} s");
+                }
+            }
+            Progress::Off => {}
+        }
+    }
+
+    fn finish(&self) {
+        if let Progress::Bar(b) = self {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// The table to append to: a fresh one (header only), or with `--resume` the finished runs of
+/// an existing one (partial runs dropped). Returns the open file and the finished run indices.
+fn open_table(
+    c: &Campaign,
+    s: &windaxis_scenario::Scenario,
+    output: &Path,
+    resume: bool,
+) -> Result<(std::fs::File, std::collections::BTreeSet<usize>), Failure> {
+    let io = |e: std::io::Error| Failure::input(format!("{}: {e}", output.display()));
+    let mut done = std::collections::BTreeSet::new();
+    let mut table = c.header();
+    if resume {
+        match std::fs::read_to_string(output) {
+            Ok(text) => {
+                let models: Vec<&str> = s.models.iter().map(|m| m.model.name()).collect();
+                let f = c
+                    .finished_runs(&text, &models, &output.display().to_string())
+                    .map_err(Failure::input)?;
+                eprintln!(
+                    "resuming {}: {} runs already finished{}",
+                    output.display(),
+                    f.runs.len(),
+                    if f.dropped_rows > 0 {
+                        format!(
+                            ", {} rows of unfinished runs dropped (flown again)",
+                            f.dropped_rows
+                        )
+                    } else {
+                        String::new()
+                    }
+                );
+                done = f.runs;
+                table = f.table;
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                eprintln!("{}: no table to resume; starting", output.display());
+            }
+            Err(e) => return Err(io(e)),
+        }
+    }
+    write_atomically(output, &table).map_err(Failure::input)?;
+    let f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(output)
+        .map_err(io)?;
+    Ok((f, done))
+}
+
+fn create_dir(dir: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Failure::input(format!(
+            "{}: cannot create the directory: {e}",
+            dir.display()
+        ))
+    })
+}
+
+pub fn run(a: &SweepArgs) -> Result<(), Failure> {
+    let s = load(&a.scenario)?;
+    let c = campaign(a, &s)?;
+    let output = a.output.clone().unwrap_or_else(|| {
         let stem = s
             .path
             .file_stem()
@@ -48,38 +285,82 @@ pub fn run(
         PathBuf::from("out").join(format!("{stem}_sweep.csv"))
     });
     if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            Failure::input(format!(
-                "{}: cannot create the directory: {e}",
-                dir.display()
-            ))
-        })?;
+        create_dir(dir)?;
     }
+    if let Some(dir) = &a.mcap_dir {
+        create_dir(dir)?;
+    }
+    let (table, done) = open_table(&c, &s, &output, a.resume)?;
+    let todo: Vec<usize> = c
+        .indices()
+        .into_iter()
+        .filter(|i| !done.contains(i))
+        .collect();
+
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        // A handler is already installed only when this runs twice in one process: ignore.
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
+    let options = RunOptions {
+        mcap_dir: a.mcap_dir.clone(),
+        interrupt: interrupt.clone(),
+    };
+    let progress = Progress::new(todo.len(), a.progress);
+    let stats = Mutex::new((table, 0usize, 0usize, None::<String>)); // file, rows, failed, error
     let start = Instant::now();
-    let results = campaign.run(&s);
-    let written = campaign
-        .write_csv(&output, &results)
-        .map_err(Failure::input)?;
-    let rows: usize = results.iter().map(|r| r.models.len()).sum();
-    let failures: usize = results
-        .iter()
-        .flat_map(|r| &r.models)
-        .filter(|m| !m.success)
-        .count();
-    let shard_note = campaign.shard.map_or(String::new(), |sh| {
-        format!(" (shard {}/{} of {})", sh.k, sh.n, campaign.run_count())
+    c.run_each(&s, &todo, &options, &|r: RunResult| {
+        let text = c.rows(&r);
+        let mut st = stats.lock().expect("no panics under the lock");
+        // One write per run, so a cut-short table only ever ends in a torn last run.
+        if let Err(e) = st.0.write_all(text.as_bytes()).and_then(|_| st.0.flush()) {
+            st.3.get_or_insert(format!("{}: {e}", output.display()));
+            interrupt.store(true, Ordering::SeqCst);
+        }
+        st.1 += r.models.len();
+        st.2 += r.models.iter().filter(|m| !m.success).count();
+        drop(st);
+        progress.tick();
     });
-    eprintln!(
-        "{} runs{shard_note}, {rows} model runs, {failures} failed, {:.2} s wall; wrote {}",
-        results.len(),
+    progress.finish();
+    let (table, rows, failures, error) = stats.into_inner().expect("no panics under the lock");
+    drop(table);
+    if let Some(e) = error {
+        return Err(Failure::run(format!("writing the results table: {e}")));
+    }
+    let shard_note = c.shard.map_or(String::new(), |sh| {
+        format!(" (shard {}/{} of {})", sh.k, sh.n, c.run_count())
+    });
+    let flown = rows / s.models.len().max(1);
+    let summary = format!(
+        "{flown} runs flown{shard_note}, {} already finished, {rows} model runs, {failures} failed, {:.2} s wall",
+        done.len(),
         start.elapsed().as_secs_f64(),
-        written.display()
     );
+    if interrupt.load(Ordering::SeqCst) {
+        eprintln!("{summary}");
+        return Err(Failure {
+            code: 130,
+            message: format!(
+                "interrupted: {} of {} runs are finished and saved in {}; to resume, run the same command with --resume",
+                done.len() + flown,
+                done.len() + todo.len(),
+                output.display()
+            ),
+        });
+    }
+    // The final table: rows sorted by run, as an uninterrupted single-thread run writes them.
+    let text = std::fs::read_to_string(&output)
+        .map_err(|e| Failure::run(format!("{}: {e}", output.display())))?;
+    let sorted = merge_tables(&[(output.display().to_string(), text)]).map_err(Failure::run)?;
+    write_atomically(&output, &sorted).map_err(Failure::run)?;
+    eprintln!("{summary}; wrote {}", output.display());
     Ok(())
 }
 
 /// `windaxis merge`: shard tables → the whole campaign's table.
-pub fn merge(tables: &[std::path::PathBuf], output: &std::path::Path) -> Result<(), Failure> {
+pub fn merge(tables: &[PathBuf], output: &Path) -> Result<(), Failure> {
     let texts = tables
         .iter()
         .map(|p| {
@@ -88,12 +369,8 @@ pub fn merge(tables: &[std::path::PathBuf], output: &std::path::Path) -> Result<
                 .map_err(|e| Failure::input(format!("{}: {e}", p.display())))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let merged = windaxis_scenario::campaign::merge_tables(&texts).map_err(Failure::input)?;
-    let mut tmp = output.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, merged)
-        .and_then(|_| std::fs::rename(&tmp, output))
-        .map_err(|e| Failure::input(format!("{}: {e}", output.display())))?;
+    let merged = merge_tables(&texts).map_err(Failure::input)?;
+    write_atomically(output, &merged).map_err(Failure::input)?;
     eprintln!("merged {} tables into {}", tables.len(), output.display());
     Ok(())
 }
