@@ -6,7 +6,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+mod check_case_cmd;
 mod modes_cmd;
+mod modes_plot;
+mod modes_sweep;
 mod scenario_cmd;
 mod sweep_cmd;
 mod vehicle;
@@ -47,6 +50,26 @@ enum Command {
         #[arg(short, long)]
         output: Option<PathBuf>,
         /// Print the comparison as JSON (schema windaxis.compare.v1, documented in the README).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Fly a DAVE-ML vehicle scenario (a NESC check case), write its MCAP and NESC-format CSV,
+    /// and compare with reference trajectories; exits 1 when a variable is outside tolerance.
+    #[command(
+        after_help = "Examples:\n  windaxis check-case scenarios/nesc/atmos_01_dropped_sphere.toml\n  windaxis check-case scenarios/nesc/atmos_04_dropped_sphere_round_nonrotating.toml --json\n  windaxis check-case my_case.toml --reference Atmos_01_sim_04.csv --reference Atmos_01_sim_05.csv"
+    )]
+    CheckCase {
+        scenario: PathBuf,
+        /// Reference CSV (NESC format); repeatable. Default: the scenario's [check] references.
+        #[arg(long = "reference")]
+        references: Vec<PathBuf>,
+        /// MCAP output (default: the scenario's [output] mcap, else out/<scenario>.mcap).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// NESC-format CSV output (default: [output] csv, else out/<scenario>.csv).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Print the comparison as JSON (schema windaxis.check_case.v1).
         #[arg(long)]
         json: bool,
     },
@@ -99,17 +122,33 @@ enum Command {
     /// Trim, linearise and analyse the modes; compare them with the paper's literal and the
     /// traditional approximations (docs/modes.md).
     #[command(
-        after_help = "Examples:\n  windaxis modes scenarios/aircraft/navion.toml\n  windaxis modes scenarios/dutch_roll_rudder_doublet.toml --model both\n  windaxis modes scenarios/aircraft/boeing747_cruise.toml --model both --json"
+        after_help = "Examples:\n  windaxis modes scenarios/aircraft/navion.toml\n  windaxis modes scenarios/dutch_roll_rudder_doublet.toml --model both\n  windaxis modes scenarios/aircraft/boeing747_cruise.toml --model both --json\n  windaxis modes scenarios/aircraft/gtm_t2.toml --bank-deg 30 --flight-path-deg 3\n  windaxis modes scenarios/aircraft/navion.toml --sweep initial.airspeed_mps=35:70:8 --csv out/navion.csv --plot-dir out/navion\n  windaxis modes scenarios/aircraft/navion.toml --sweep aero.Cn.r2_per_rad=-0.3:0:4 --sweep initial.altitude_m=0:3000:3"
     )]
     Modes {
         /// An aircraft file, or a scenario (its aircraft, model overrides, legacy mapping, wind
-        /// and trim airspeed/altitude; modes are taken about straight, level flight there).
+        /// and trim condition, its turn and climb included).
         aircraft: PathBuf,
-        /// Default: the aircraft file's [reference_condition].
+        /// Default: the aircraft file's [reference_condition] (the scenario's trim condition).
         #[arg(long)]
         airspeed_mps: Option<f64>,
         #[arg(long)]
         altitude_m: Option<f64>,
+        /// Linearise about a steady coordinated turn at this bank angle (default: the scenario's, else 0).
+        #[arg(long)]
+        bank_deg: Option<f64>,
+        /// Linearise about a steady climb (> 0) or descent at this air-relative flight-path angle.
+        #[arg(long)]
+        flight_path_deg: Option<f64>,
+        /// PATH=MIN:MAX:N (repeatable: cartesian product, first varies slowest): the modes and
+        /// approximations over a range, in parallel (field paths of `windaxis sweep`).
+        #[arg(long = "sweep", value_name = "PATH=MIN:MAX:N")]
+        sweeps: Vec<String>,
+        /// With --sweep: also write the table as CSV.
+        #[arg(long, requires = "sweeps")]
+        csv: Option<PathBuf>,
+        /// With --sweep: write the plots (PNG and SVG) of exact vs approximate mode parameters here.
+        #[arg(long, requires = "sweeps")]
+        plot_dir: Option<PathBuf>,
         #[arg(long, value_enum, default_value_t = modes_cmd::ModesModel::Both)]
         model: modes_cmd::ModesModel,
         /// Print JSON (schema windaxis.modes.v1, docs/modes.md).
@@ -119,29 +158,14 @@ enum Command {
         #[arg(long)]
         csv_dir: Option<PathBuf>,
     },
-    /// Sweep field paths of a scenario over ranges (cartesian product), trim and fly every model
-    /// at each point, and write one row of metrics per run and model (CSV). Failed runs (no trim,
-    /// diverged) are rows with success = false, not errors.
+    /// Fly a campaign of a scenario: sweep field paths over ranges (cartesian product) and/or
+    /// draw fields for Monte Carlo samples, trim and fly every model at each run, and write one
+    /// row of metrics per run and model (CSV, row by row; --resume continues an interrupted
+    /// campaign). Failed runs (no trim, diverged) are rows with success = false, not errors.
     #[command(
-        after_help = "Field paths: initial.airspeed_mps, initial.altitude_m, initial.flight_path_deg, initial.bank_deg,\n  initial.turn_rate_dps, initial.heading_deg, simulation.duration_s, wind.velocity_ned_mps.0|1|2,\n  aero.<coefficient>.<term key>, mass.mass_kg, geometry.span_m (docs/scenario-format.md, \"Sweeps\").\n\nExamples:\n  windaxis sweep scenarios/dutch_roll_rudder_doublet.toml --sweep initial.airspeed_mps=40:60:5 -o out/speed.csv\n  windaxis sweep scenarios/dutch_roll_rudder_doublet.toml --sweep aero.Cn.r1_per_rad=-0.5:-0.1:5 \\\n      --sweep initial.altitude_m=0:3000:4 --metric beta_deg:peak --metric r_dps:rms -o out/cnr.csv\n  windaxis sweep scenarios/dutch_roll_rudder_doublet.toml --sweep initial.airspeed_mps=40:60:20 --shard 2/4 -o out/part2.csv"
+        after_help = "Field paths: initial.airspeed_mps, initial.altitude_m, initial.flight_path_deg, initial.bank_deg,\n  initial.turn_rate_dps, initial.heading_deg, simulation.duration_s, wind.velocity_ned_mps.0|1|2,\n  aero.<coefficient>.<term key>, mass.mass_kg, geometry.span_m (docs/scenario-format.md, \"Sweeps\").\n\nExamples:\n  windaxis sweep scenarios/dutch_roll_rudder_doublet.toml --sweep initial.airspeed_mps=40:60:5 -o out/speed.csv\n  windaxis sweep scenarios/dutch_roll_rudder_doublet.toml --sweep aero.Cn.r1_per_rad=-0.5:-0.1:5 \\\n      --sweep initial.altitude_m=0:3000:4 --metric beta_deg:peak --metric r_dps:rms -o out/cnr.csv\n  windaxis sweep scenarios/dutch_roll_rudder_doublet.toml --sweep initial.airspeed_mps=40:60:20 --shard 2/4 -o out/part2.csv\n  windaxis sweep scenarios/dutch_roll_rudder_doublet.toml --monte-carlo 500 --seed 42 \\\n      --vary aero.Cn.r2_per_rad=normal:-0.38,0.05 --vary initial.airspeed_mps=uniform:45,55 \\\n      --metric dutch_roll:damping_ratio -o out/mc.csv\n  (interrupted? the same command with --resume)"
     )]
-    Sweep {
-        scenario: PathBuf,
-        /// PATH=MIN:MAX:N: N values from MIN to MAX (N = 1: MIN); repeat for a cartesian product
-        /// (the first sweep varies slowest).
-        #[arg(long = "sweep", value_name = "PATH=MIN:MAX:N", required = true)]
-        sweeps: Vec<String>,
-        /// SIGNAL:peak|rms|final (peak |x − x(0)|, RMS of x − x(0), final x); repeatable.
-        /// Default: beta_deg:peak and roll_deg:final.
-        #[arg(long = "metric", value_name = "SIGNAL:KIND")]
-        metrics: Vec<String>,
-        /// K/N: fly only the runs with index % N == K − 1 (K from 1).
-        #[arg(long, value_name = "K/N")]
-        shard: Option<String>,
-        /// Results table (default out/<scenario>_sweep.csv).
-        #[arg(short, long)]
-        output: Option<PathBuf>,
-    },
+    Sweep(sweep_cmd::SweepArgs),
     /// Merge the result tables of a sharded sweep into the table of the whole campaign.
     #[command(
         after_help = "Example (a Slurm job array of 8 shards, then):\n  windaxis merge -o out/sweep.csv out/sweep_shard_*.csv"
@@ -195,6 +219,13 @@ fn main() -> ExitCode {
             output,
             json,
         } => scenario_cmd::compare_cmd(&scenario, output, json),
+        Command::CheckCase {
+            scenario,
+            references,
+            output,
+            csv,
+            json,
+        } => check_case_cmd::check_case(&scenario, references, output, csv, json),
         Command::Validate { scenario } => scenario_cmd::validate(&scenario),
         Command::Trim {
             aircraft,
@@ -225,24 +256,39 @@ fn main() -> ExitCode {
             aircraft,
             airspeed_mps,
             altitude_m,
+            bank_deg,
+            flight_path_deg,
+            sweeps,
+            csv,
+            plot_dir,
             model,
             json,
             csv_dir,
-        } => modes_cmd::run(
-            &aircraft,
-            airspeed_mps,
-            altitude_m,
-            model,
-            json,
-            csv_dir.as_deref(),
-        ),
-        Command::Sweep {
-            scenario,
-            sweeps,
-            metrics,
-            shard,
-            output,
-        } => sweep_cmd::run(&scenario, &sweeps, &metrics, shard.as_deref(), output),
+        } => {
+            let condition = modes_cmd::ConditionArgs {
+                airspeed_mps,
+                altitude_m,
+                bank_deg,
+                flight_path_deg,
+            };
+            if !sweeps.is_empty() && (json || csv_dir.is_some()) {
+                Err(Failure::input(
+                    "--json and --csv-dir describe one condition; with --sweep use --csv and --plot-dir",
+                ))
+            } else if sweeps.is_empty() {
+                modes_cmd::run(&aircraft, &condition, model, json, csv_dir.as_deref())
+            } else {
+                modes_sweep::run(
+                    &aircraft,
+                    &condition,
+                    model,
+                    &sweeps,
+                    csv.as_deref(),
+                    plot_dir.as_deref(),
+                )
+            }
+        }
+        Command::Sweep(args) => sweep_cmd::run(&args),
         Command::Merge { tables, output } => sweep_cmd::merge(&tables, &output),
     };
     match result {

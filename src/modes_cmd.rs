@@ -9,12 +9,14 @@ use windaxis_analysis::approximations::{
     Approximations, Row, approximations, compare, criteria_rows,
 };
 use windaxis_analysis::linearize::{INPUT_NAMES, LinearModel, STATE_NAMES, linearize};
-use windaxis_analysis::modes::{CONTENT_NAMES, Mode, modes};
+use windaxis_analysis::modes::{CONTENT_NAMES, Mode, ModeKind, candidate, modes};
 use windaxis_analysis::trim::{TrimPoint, TrimTarget, Turn};
+use windaxis_scenario::Scenario;
+use windaxis_scenario::scenario::Initial;
 
 use crate::Failure;
 use crate::vehicle::{
-    ModelChoice, Vehicle, is_scenario, load_vehicle, trim_json, vehicle_from_scenario,
+    ClosedLoop, ModelChoice, Vehicle, is_scenario, load_vehicle, trim_json, vehicle_from_scenario,
 };
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum, Debug)]
@@ -24,29 +26,75 @@ pub enum ModesModel {
     Both,
 }
 
-struct Analysis {
-    name: &'static str,
-    vehicle: Vehicle,
-    trim: TrimPoint,
-    linear: LinearModel,
-    modes: Vec<Mode>,
-    approx: Approximations,
+impl ModesModel {
+    pub fn choices(self) -> &'static [ModelChoice] {
+        match self {
+            ModesModel::Corrected => &[ModelChoice::Corrected],
+            ModesModel::Legacy => &[ModelChoice::Legacy],
+            ModesModel::Both => &[ModelChoice::Corrected, ModelChoice::Legacy],
+        }
+    }
 }
 
-fn analyse(
-    path: &Path,
-    choice: ModelChoice,
-    airspeed: Option<f64>,
-    altitude: Option<f64>,
-) -> Result<Analysis, Failure> {
-    let vehicle = if is_scenario(path) {
-        vehicle_from_scenario(&crate::scenario_cmd::load(path)?, choice)?
+pub(crate) struct Analysis {
+    pub name: &'static str,
+    pub vehicle: Vehicle,
+    pub trim: TrimPoint,
+    pub linear: LinearModel,
+    pub modes: Vec<Mode>,
+    pub approx: Approximations,
+    /// With a scenario's `[[feedback]]` law: the closed loop.
+    pub closed_loop: Option<ClosedLoop>,
+}
+
+/// Command-line changes to the trim condition (None: keep the file's).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ConditionArgs {
+    pub airspeed_mps: Option<f64>,
+    pub altitude_m: Option<f64>,
+    pub bank_deg: Option<f64>,
+    pub flight_path_deg: Option<f64>,
+}
+
+/// The trim target of a scenario: its `[initial]` trim target (turn and climb included), or
+/// straight, level flight at the aircraft's reference condition for an explicit initial state.
+pub(crate) fn scenario_target(s: &Scenario) -> Option<TrimTarget> {
+    match &s.initial {
+        Initial::Trim(t) => Some(*t),
+        Initial::State { .. } => s.aircraft.reference_condition.as_ref().map(|r| TrimTarget {
+            airspeed_mps: r.airspeed_mps,
+            altitude_m: r.altitude_m,
+            flight_path_rad: 0.0,
+            heading_rad: 0.0,
+            turn: Turn::Straight,
+        }),
+    }
+}
+
+fn analyse(path: &Path, choice: ModelChoice, args: &ConditionArgs) -> Result<Analysis, Failure> {
+    let (vehicle, base) = if is_scenario(path) {
+        let s = crate::scenario_cmd::load(path)?;
+        (vehicle_from_scenario(&s, choice)?, scenario_target(&s))
     } else {
-        load_vehicle(path, choice)?
+        let vehicle = load_vehicle(path, choice)?;
+        let base = vehicle.reference_condition.map(|(v, h)| TrimTarget {
+            airspeed_mps: v,
+            altitude_m: h,
+            flight_path_rad: 0.0,
+            heading_rad: 0.0,
+            turn: Turn::Straight,
+        });
+        (vehicle, base)
     };
-    let (v, h) = match (airspeed, altitude, vehicle.reference_condition) {
-        (Some(v), Some(h), _) => (v, h),
-        (v, h, Some((rv, rh))) => (v.unwrap_or(rv), h.unwrap_or(rh)),
+    let mut target = match (base, args.airspeed_mps, args.altitude_m) {
+        (Some(t), _, _) => t,
+        (None, Some(v), Some(h)) => TrimTarget {
+            airspeed_mps: v,
+            altitude_m: h,
+            flight_path_rad: 0.0,
+            heading_rad: 0.0,
+            turn: Turn::Straight,
+        },
         _ => {
             return Err(Failure::input(format!(
                 "{}: no [reference_condition] (nor a trim condition): give --airspeed-mps and --altitude-m",
@@ -54,18 +102,36 @@ fn analyse(
             )));
         }
     };
-    let trim = vehicle.trim(&TrimTarget {
-        airspeed_mps: v,
-        altitude_m: h,
-        flight_path_rad: 0.0,
-        heading_rad: 0.0,
-        turn: Turn::Straight,
-    })?;
+    if let Some(v) = args.airspeed_mps {
+        target.airspeed_mps = v;
+    }
+    if let Some(h) = args.altitude_m {
+        target.altitude_m = h;
+    }
+    if let Some(b) = args.bank_deg {
+        target.turn = Turn::Bank {
+            bank_rad: b.to_radians(),
+        };
+    }
+    if let Some(g) = args.flight_path_deg {
+        target.flight_path_rad = g.to_radians();
+    }
+    analyse_at(vehicle, &target, choice)
+}
+
+/// Trim `vehicle` for `target`, linearise there, identify the modes and form the approximations.
+pub(crate) fn analyse_at(
+    vehicle: Vehicle,
+    target: &TrimTarget,
+    choice: ModelChoice,
+) -> Result<Analysis, Failure> {
+    let trim = vehicle.trim(target)?;
     let linear = linearize(&vehicle.aircraft, &vehicle.environment, &trim)
         .map_err(|e| Failure::run(format!("linearisation: {e}")))?;
     let modes = modes(&linear);
     let approx = approximations(&vehicle.aircraft, &vehicle.environment, &trim)
         .map_err(|e| Failure::run(format!("approximations: {e}")))?;
+    let closed_loop = vehicle.closed_loop(&trim)?;
     Ok(Analysis {
         name: match choice {
             ModelChoice::Corrected => "corrected",
@@ -75,6 +141,7 @@ fn analyse(
         trim,
         linear,
         modes,
+        closed_loop,
         approx,
     })
 }
@@ -106,20 +173,15 @@ fn write_matrices(dir: &Path, a: &Analysis) -> Result<(), Failure> {
 
 pub fn run(
     path: &Path,
-    airspeed: Option<f64>,
-    altitude: Option<f64>,
+    condition: &ConditionArgs,
     model: ModesModel,
     json_out: bool,
     csv_dir: Option<&Path>,
 ) -> Result<(), Failure> {
-    let choices: &[ModelChoice] = match model {
-        ModesModel::Corrected => &[ModelChoice::Corrected],
-        ModesModel::Legacy => &[ModelChoice::Legacy],
-        ModesModel::Both => &[ModelChoice::Corrected, ModelChoice::Legacy],
-    };
-    let analyses = choices
+    let analyses = model
+        .choices()
         .iter()
-        .map(|&c| analyse(path, c, airspeed, altitude))
+        .map(|&c| analyse(path, c, condition))
         .collect::<Result<Vec<_>, _>>()?;
     if let Some(dir) = csv_dir {
         for a in &analyses {
@@ -134,6 +196,9 @@ pub fn run(
             "condition": {
                 "airspeed_mps": first.approx.symbols.airspeed_mps,
                 "altitude_m": first.linear.x0[9],
+                "flight_path_deg": first.trim.flight_path_rad.to_degrees(),
+                "bank_deg": first.trim.bank_rad.to_degrees(),
+                "turn_rate_dps": first.trim.turn_rate_rps.to_degrees(),
             },
             "state_order": STATE_NAMES,
             "input_order": INPUT_NAMES,
@@ -213,6 +278,22 @@ fn analysis_json(a: &Analysis) -> Value {
             "name": r.name, "formula": r.formula, "value": r.value,
             "stable_by_criterion": r.stable_by_criterion, "exact_stable": r.exact_stable,
         })).collect::<Vec<_>>(),
+        "dutch_roll_criteria": {
+            "cn_beta_dynamic": num(a.approx.cn_beta_dynamic),
+            "dutch_roll_stiffness": num(a.approx.criteria.dutch_roll_stiffness),
+            "dutch_roll_stiffness_paper": num(a.approx.criteria.dutch_roll_stiffness_paper),
+            "omega2_exact_rps2": candidate(&a.modes, ModeKind::DutchRoll)
+                .map(|m| num(m.natural_frequency_rps.powi(2))),
+        },
+        "closed_loop": a.closed_loop.as_ref().map(|c| json!({
+            "extra_states": c.extra_state_names,
+            "a": (0..c.model.a.nrows()).map(|i| (0..c.model.a.ncols()).map(|j| c.model.a[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+            "modes": c.modes.iter().map(|(m, distance)| {
+                let mut j = mode_json(m);
+                j["extra_pole_distance"] = num(*distance);
+                j
+            }).collect::<Vec<_>>(),
+        })),
         "validity": {
             "roll_to_dutch_roll_ratio": a.approx.literal.roll_to_dutch_roll_ratio,
             "threshold": windaxis_analysis::approximations::VALIDITY_RATIO,
@@ -265,6 +346,14 @@ fn print_analysis(a: &Analysis) {
         t.controls.elevator_rad.to_degrees(),
         t.controls.throttle
     );
+    if t.bank_rad != 0.0 || t.flight_path_rad != 0.0 {
+        println!(
+            "  steady turn/climb: φ {:.3}°, turn rate {:.4} °/s, γ {:.3}° (linearised about the steady motion; ψ̇ and ḣ of the trim are not perturbations)",
+            t.bank_rad.to_degrees(),
+            t.turn_rate_rps.to_degrees(),
+            t.flight_path_rad.to_degrees()
+        );
+    }
     println!("  eigenvalues (10-state A: u v w p q r φ θ ψ h):");
     println!(
         "    {:18} {:>11} {:>11} {:>9} {:>8} {:>9} {:>10} {:>10}",
@@ -282,6 +371,25 @@ fn print_analysis(a: &Analysis) {
             fmt(m.time_constant_s),
             fmt(m.time_to_half_or_double_s)
         );
+    }
+    if let Some(c) = &a.closed_loop {
+        println!(
+            "  closed-loop eigenvalues (feedback in the loop; extra states {}):",
+            c.extra_state_names.join(" ")
+        );
+        for (m, distance) in &c.modes {
+            println!(
+                "    {:18} {:>11.5} {:>11.5} {:>9.4} {:>8.4} {:>9} {:>10}   pole distance {}",
+                m.kind.name(),
+                m.eigenvalue.re,
+                m.eigenvalue.im,
+                m.natural_frequency_rps,
+                m.damping_ratio,
+                m.period_s.map(fmt).unwrap_or_default(),
+                fmt(m.time_constant_s),
+                fmt(*distance)
+            );
+        }
     }
     println!(
         "  exact vs approximations (literal = N_p2 kept; paper = N_p2 dropped; traditional = common-practice legacy derivatives):"

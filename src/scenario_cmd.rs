@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::json;
 use windaxis_scenario::compare::{Comparison, ResponseFit, compare, series_for};
+use windaxis_scenario::daveml_scenario::is_daveml_scenario;
 use windaxis_scenario::run::{
     PrepareError, PreparedModel, RunEnd, Sink, StopReason, fly_all, prepare,
 };
@@ -17,7 +18,7 @@ use windaxis_scenario::sinks::{CsvSink, Fanout, McapSink, run_settings};
 use crate::Failure;
 
 /// Set by Ctrl-C: the running model stops at its next step, the logs are finished and closed.
-fn interrupt_flag() -> Arc<AtomicBool> {
+pub(crate) fn interrupt_flag() -> Arc<AtomicBool> {
     let flag = Arc::new(AtomicBool::new(false));
     let f = flag.clone();
     // A second handler cannot be installed (only in tests that call this twice): ignore.
@@ -187,6 +188,9 @@ fn failed(ends: &[RunEnd]) -> Option<Failure> {
 }
 
 pub fn run(path: &Path, mcap: Option<PathBuf>, csv: Option<PathBuf>) -> Result<(), Failure> {
+    if std::fs::read_to_string(path).is_ok_and(|t| is_daveml_scenario(&t)) {
+        return crate::check_case_cmd::run(path, mcap, csv);
+    }
     let s = load(path)?;
     let models = prepared(&s)?;
     let mcap = mcap
@@ -288,6 +292,8 @@ fn comparison_json(s: &Scenario, mcap: &Path, c: &Comparison) -> serde_json::Val
         "runs": c.runs.iter().map(|r| json!({
             "model": r.model, "description": r.description, "stop": r.stop, "final_time_s": r.final_time_s,
             "peak_excursion": r.peak_excursion, "fit": fit_json(&r.fit),
+            "rms": r.rms.iter().map(|(n, v)| (n.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
+            "steady": r.steady.iter().map(|(n, v)| (n.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
         })).collect::<Vec<_>>(),
         "differences": c.differences.iter().map(|d| json!({
             "signal": d.signal, "peak_abs": d.peak_abs_difference, "time_of_peak_s": d.time_of_peak_s, "rms": d.rms_difference,
@@ -313,6 +319,26 @@ fn print_comparison(s: &Scenario, c: &Comparison) {
             "  {:<18} {:>14.6} {:>10.2} {:>14.6}",
             d.signal, d.peak_abs_difference, d.time_of_peak_s, d.rms_difference
         );
+    }
+    println!();
+    println!("  RMS in [{}, {}] s:", c.window_s.0, c.window_s.1);
+    for r in &c.runs {
+        let cells: Vec<String> = r.rms.iter().map(|(n, v)| format!("{n} {v:.6}")).collect();
+        println!("  {:>9}: {}", r.model, cells.join(", "));
+    }
+    println!();
+    println!(
+        "  steady values (mean over [{}, {}] s):",
+        c.window_s.1 - windaxis_scenario::compare::STEADY_FRACTION * (c.window_s.1 - c.window_s.0),
+        c.window_s.1
+    );
+    for r in &c.runs {
+        let cells: Vec<String> = r
+            .steady
+            .iter()
+            .map(|(n, v)| format!("{n} {v:.4}"))
+            .collect();
+        println!("  {:>9}: {}", r.model, cells.join(", "));
     }
     println!();
     println!(

@@ -4,17 +4,22 @@ use std::path::Path;
 
 use clap::ValueEnum;
 use serde_json::json;
+use windaxis_aero::actuator::Actuated;
 use windaxis_aero::aircraft::Aircraft;
 use windaxis_aero::convert::Mapping;
 use windaxis_aero::model::DerivativeModel;
+use windaxis_analysis::linearize::{AugmentedModel, linearize_augmented, reduce};
+use windaxis_analysis::modes::{Mode, augmented_modes};
 use windaxis_analysis::trim::{TrimError, TrimPoint, TrimTarget, trim};
 use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::earth::FlatEarth;
-use windaxis_core::vehicle::Environment;
+use windaxis_core::vehicle::{AircraftDynamics, ConstantControls, Environment};
 use windaxis_core::wind::WindField;
 use windaxis_scenario::AircraftSpec;
-use windaxis_scenario::run::model_data;
-use windaxis_scenario::scenario::{Initial, Override, Scenario};
+use windaxis_scenario::feedback_file::FEEDBACK_SIGNAL_PREFIX;
+use windaxis_scenario::run::{controlled, initial_extra_states, model_data};
+use windaxis_scenario::scenario::{Feedback, Initial, Override, Scenario};
+use windaxis_scenario::scenario_file::DEFAULT_ACTUATOR_TIME_CONSTANT_S;
 
 use crate::Failure;
 
@@ -32,6 +37,22 @@ pub struct Vehicle {
     pub model_description: String,
     /// (airspeed m/s, altitude m) the file's data belong to, when it says.
     pub reference_condition: Option<(f64, f64)>,
+    /// A scenario's `[[feedback]]` law (empty for an aircraft file) and actuator time constant:
+    /// with a law, `modes` also linearises the closed loop.
+    pub feedback: Feedback,
+    pub actuator_time_constant_s: f64,
+}
+
+/// The closed-loop linearisation of a vehicle with a feedback law: the aircraft with its
+/// actuators and the law in the loop, at a trim.
+pub struct ClosedLoop {
+    pub model: AugmentedModel,
+    /// Names of the extra states after the 10 rigid ones: `actuator.<channel>_rad`, then
+    /// `feedback.<block>` for every block with a state.
+    pub extra_state_names: Vec<String>,
+    /// Every mode with its relative distance to the nearest extra-state pole (see
+    /// `windaxis_analysis::modes::augmented_modes`).
+    pub modes: Vec<(Mode, f64)>,
 }
 
 /// Whether a file is a scenario (it names an aircraft file) rather than an aircraft file.
@@ -76,6 +97,8 @@ fn build(
         },
         model_description: description,
         reference_condition,
+        feedback: Feedback::none(),
+        actuator_time_constant_s: DEFAULT_ACTUATOR_TIME_CONSTANT_S,
     })
 }
 
@@ -110,6 +133,8 @@ pub fn vehicle_from_scenario(s: &Scenario, model: ModelChoice) -> Result<Vehicle
         reference,
     )?;
     v.aircraft.control_limits = s.control_limits;
+    v.feedback = s.feedback.clone();
+    v.actuator_time_constant_s = s.actuator_time_constant_s;
     Ok(v)
 }
 
@@ -130,6 +155,50 @@ pub fn load_vehicle(path: &Path, model: ModelChoice) -> Result<Vehicle, Failure>
 }
 
 impl Vehicle {
+    /// The closed loop at `trim` (None without a feedback law): the pilot's controls held at
+    /// the trim, the actuators at rest there, the law's states at zero. Validity limits are
+    /// relaxed as for the open-loop linearisation.
+    pub fn closed_loop(&self, trim: &TrimPoint) -> Result<Option<ClosedLoop>, Failure> {
+        if self.feedback.is_empty() {
+            return Ok(None);
+        }
+        let mut aircraft = self.aircraft.clone();
+        aircraft.limits.alpha_min_rad = -80f64.to_radians();
+        aircraft.limits.alpha_max_rad = 80f64.to_radians();
+        aircraft.limits.beta_max_rad = 80f64.to_radians();
+        aircraft.limits.mach_max = None;
+        let actuated = Actuated::new(aircraft, self.actuator_time_constant_s);
+        let vehicle = controlled(&actuated, &self.feedback.diagram)
+            .map_err(|e| Failure::input(format!("feedback: {e}")))?;
+        let extra0 = initial_extra_states(&vehicle, &trim.controls);
+        let mut extra_state_names: Vec<String> = actuated
+            .channels
+            .iter()
+            .map(|c| format!("actuator.{}_rad", c.channel.name()))
+            .collect();
+        extra_state_names.extend(
+            self.feedback
+                .names
+                .iter()
+                .zip(&self.feedback.blocks)
+                .filter(|(_, b)| b.kind.has_state())
+                .map(|(n, _)| format!("{FEEDBACK_SIGNAL_PREFIX}{n}")),
+        );
+        let dynamics = AircraftDynamics::new(
+            self.environment.clone(),
+            vehicle,
+            ConstantControls(trim.controls),
+        );
+        let model = linearize_augmented(&dynamics, &reduce(&trim.state), &extra0, &trim.controls)
+            .map_err(|e| Failure::run(format!("closed-loop linearisation: {e}")))?;
+        let modes = augmented_modes(&model);
+        Ok(Some(ClosedLoop {
+            model,
+            extra_state_names,
+            modes,
+        }))
+    }
+
     pub fn trim(&self, target: &TrimTarget) -> Result<TrimPoint, Failure> {
         trim(&self.aircraft, &self.environment, target).map_err(|e| match e {
             TrimError::Model(m) => Failure::run(format!("trim: {m}")),

@@ -157,6 +157,9 @@ pub struct Approximations {
     pub literal: Literal,
     pub traditional: Traditional,
     pub criteria: Criteria,
+    /// The ad hoc directional criterion C_nβ,dyn (paper Eq. 57, see [`cn_beta_dynamic`]), to
+    /// set beside `criteria.dutch_roll_stiffness` and the exact ω²_DR.
+    pub cn_beta_dynamic: f64,
     /// How the derivatives were obtained, in words.
     pub notes: Vec<String>,
 }
@@ -424,6 +427,22 @@ pub fn criteria(k: f64, c: &StabilityCoefficients, cp: &StabilityCoefficients) -
     }
 }
 
+/// C_nβ,dyn = C_nβ cos α − (I_zz/I_xx) C_lβ sin α (paper Eq. 57; Moul & Paulson, NACA RM
+/// L58E16, 1958) at the trim α, with the body-axis C_nβ, C_lβ and inertias the formula is
+/// stated in. `c` holds stability-axis derivatives; they are rotated to body axes first
+/// (C_l,b = cos α C_l,s − sin α C_n,s, C_n,b = sin α C_l,s + cos α C_n,s).
+pub fn cn_beta_dynamic(
+    c: &StabilityCoefficients,
+    alpha_rad: f64,
+    ixx_body_kg_m2: f64,
+    izz_body_kg_m2: f64,
+) -> f64 {
+    let (sa, ca) = alpha_rad.sin_cos();
+    let cl_beta_body = ca * c.cl_beta - sa * c.cn_beta;
+    let cn_beta_body = sa * c.cl_beta + ca * c.cn_beta;
+    cn_beta_body * ca - (izz_body_kg_m2 / ixx_body_kg_m2) * cl_beta_body * sa
+}
+
 /// Why the approximations could not be formed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ApproximationError {
@@ -498,6 +517,8 @@ pub fn approximations<Atm: Atmosphere>(
         trim.flight_path_rad,
     );
     let criteria = criteria(symbols.kappa, &split, &common_practice);
+    let inertia = aircraft.mass.inertia();
+    let cn_beta_dynamic = cn_beta_dynamic(&split, air0.alpha_rad, inertia[(0, 0)], inertia[(2, 2)]);
     Ok(Approximations {
         split,
         common_practice,
@@ -506,6 +527,7 @@ pub fn approximations<Atm: Atmosphere>(
         literal,
         traditional,
         criteria,
+        cn_beta_dynamic,
         notes,
     })
 }
@@ -720,6 +742,13 @@ pub fn criteria_rows(modes: &[Mode], a: &Approximations) -> Vec<CriterionRow> {
             formula: "C_nβ + κ C_lβ/C_lp2 > 0",
             value: c.dutch_roll_stiffness_paper,
             stable_by_criterion: c.dutch_roll_stiffness_paper > 0.0,
+            exact_stable: dr_oscillatory,
+        },
+        CriterionRow {
+            name: "cn_beta_dynamic",
+            formula: "C_nβ cos α − (I_zz/I_xx) C_lβ sin α > 0",
+            value: a.cn_beta_dynamic,
+            stable_by_criterion: a.cn_beta_dynamic > 0.0,
             exact_stable: dr_oscillatory,
         },
         CriterionRow {

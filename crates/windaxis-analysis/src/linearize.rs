@@ -17,7 +17,7 @@
 //! A and B are central differences with per-state steps: 1e-5·max(1, |x_i|) for velocities,
 //! altitude and throttle, 1e-6 rad (rad/s) for angles, rates and surfaces.
 
-use nalgebra::{SMatrix, SVector, Vector3};
+use nalgebra::{DMatrix, SMatrix, SVector, Vector3};
 use windaxis_aero::aircraft::Aircraft;
 use windaxis_aero::model::{AeroModel, Controls};
 use windaxis_core::atmosphere::Atmosphere;
@@ -232,6 +232,93 @@ where
         b.set_column(j, &((fp - fm) / (2.0 * h)));
     }
     Ok((a, b, f0))
+}
+
+/// Most extra states (actuators, feedback filters) [`linearize_augmented`] takes.
+pub const MAX_EXTRA_STATES: usize = 27;
+/// The state count the augmented linearisation evaluates the model with.
+const AUGMENTED: usize = 13 + MAX_EXTRA_STATES;
+
+/// A closed-loop linear model ẋ = A x about a trim: the 10 rigid states ([`STATE_NAMES`])
+/// followed by the load model's extra states (actuator positions, feedback-law states) in
+/// their slot order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AugmentedModel {
+    pub a: DMatrix<f64>,
+    pub x0: Reduced,
+    pub extra0: Vec<f64>,
+}
+
+/// ẋ of the rigid 10 states and of the extra states at (x, extra).
+fn augmented_derivative<Atm, L>(
+    dynamics: &AircraftDynamics<FlatEarth, Atm, L, ConstantControls<L::Controls>>,
+    x: &Reduced,
+    extra: &[f64],
+    controls: &L::Controls,
+) -> Result<Vec<f64>, ModelError>
+where
+    Atm: Atmosphere,
+    L: LoadModel,
+{
+    let mut full: StateVector<AUGMENTED> = expand(x);
+    for (k, e) in extra.iter().enumerate() {
+        full[13 + k] = *e;
+    }
+    let mut record = Dynamics::<AUGMENTED>::new_record(dynamics);
+    let dx = dynamics.derivatives(0.0, &full, controls, &mut record, Evaluation::Stage)?;
+    let mut out: Vec<f64> = reduced_rate(x, &dx).iter().copied().collect();
+    out.extend((0..extra.len()).map(|k| dx[13 + k]));
+    Ok(out)
+}
+
+/// Central-difference A of a model with extra states (e.g. an aircraft with actuators and a
+/// feedback law in the loop) about the rigid state `x0` and extra states `extra0`, at constant
+/// pilot `controls`: the closed-loop linearisation. Steps: [`state_step`] for the rigid
+/// states, 1e-6·max(1, |e|) for the extra states.
+pub fn linearize_augmented<Atm, L>(
+    dynamics: &AircraftDynamics<FlatEarth, Atm, L, ConstantControls<L::Controls>>,
+    x0: &Reduced,
+    extra0: &[f64],
+    controls: &L::Controls,
+) -> Result<AugmentedModel, ModelError>
+where
+    Atm: Atmosphere,
+    L: LoadModel,
+{
+    if extra0.len() > MAX_EXTRA_STATES {
+        return Err(ModelError::Model(format!(
+            "{} extra states: the closed-loop linearisation takes at most {MAX_EXTRA_STATES}",
+            extra0.len()
+        )));
+    }
+    let n = STATES + extra0.len();
+    let mut a = DMatrix::zeros(n, n);
+    for j in 0..n {
+        let (mut xp, mut xm) = (*x0, *x0);
+        let (mut ep, mut em) = (extra0.to_vec(), extra0.to_vec());
+        let h = if j < STATES {
+            let h = state_step(j, x0[j]);
+            xp[j] += h;
+            xm[j] -= h;
+            h
+        } else {
+            let k = j - STATES;
+            let h = 1e-6 * extra0[k].abs().max(1.0);
+            ep[k] += h;
+            em[k] -= h;
+            h
+        };
+        let fp = augmented_derivative(dynamics, &xp, &ep, controls)?;
+        let fm = augmented_derivative(dynamics, &xm, &em, controls)?;
+        for i in 0..n {
+            a[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
+        }
+    }
+    Ok(AugmentedModel {
+        a,
+        x0: *x0,
+        extra0: extra0.to_vec(),
+    })
 }
 
 /// The aircraft's input columns: elevator, aileron, rudder (1e-6 rad), throttle (1e-5).

@@ -22,9 +22,9 @@
 //!   otherwise "unidentified";
 //! - |λ| < 1e-6 s⁻¹: a neutral root (the heading integrator).
 
-use nalgebra::{Complex, SMatrix};
+use nalgebra::{Complex, DMatrix, DVector, SMatrix};
 
-use crate::linearize::{LinearModel, STATES, wind_variable_map};
+use crate::linearize::{AugmentedModel, LinearModel, STATES, wind_variable_map};
 
 type C64 = Complex<f64>;
 
@@ -36,6 +36,11 @@ pub const DUTCH_ROLL_YAW_SHARE: f64 = 0.5;
 pub const RATE_SCALE_FLOOR: f64 = 0.01;
 /// Roots below this magnitude (s⁻¹) are neutral.
 pub const NEUTRAL: f64 = 1e-6;
+/// A closed-loop mode whose eigenvalue λ lies this close, relatively, to an extra state's own
+/// pole a_kk (|λ − a_kk| < CONTROLLER_POLE_DISTANCE·|λ|) is a [`ModeKind::Controller`] mode:
+/// that state (actuator, filter) moves far from its quasi-static following of its input.
+/// (The measure is unit-free, which an eigenvector share over states of mixed units is not.)
+pub const CONTROLLER_POLE_DISTANCE: f64 = 0.25;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ModeKind {
@@ -50,6 +55,9 @@ pub enum ModeKind {
     LongitudinalReal,
     /// Content mixed between the identified shapes or between the two planes.
     Coupled,
+    /// A mode of the extra states (actuators, feedback filters) of a closed-loop model (see
+    /// [`CONTROLLER_POLE_DISTANCE`]).
+    Controller,
     Unidentified,
 }
 
@@ -64,6 +72,7 @@ impl ModeKind {
             ModeKind::Neutral => "neutral",
             ModeKind::LongitudinalReal => "longitudinal_real",
             ModeKind::Coupled => "coupled",
+            ModeKind::Controller => "controller",
             ModeKind::Unidentified => "unidentified",
         }
     }
@@ -161,72 +170,128 @@ fn classify(content: &[f64; STATES], lambda: C64) -> (ModeKind, f64) {
 /// Eigen-analysis of the 10-state model: every mode (complex pairs once).
 pub fn modes(model: &LinearModel) -> Vec<Mode> {
     let a = model.a;
-    let eig = a.complex_eigenvalues();
     let t = wind_variable_map(&model.x0);
-    let v0 = (model.x0[0].powi(2) + model.x0[1].powi(2) + model.x0[2].powi(2)).sqrt();
-    let mut out = Vec::new();
-    for lambda in eig.iter().copied() {
-        if lambda.im < -1e-9 {
-            continue;
-        }
-        let lambda = if lambda.im.abs() <= 1e-9 {
-            C64::new(lambda.re, 0.0)
-        } else {
-            lambda
-        };
-        let x = eigenvector(&a, lambda);
-        // Characteristic variables.
-        let mut y = [C64::new(0.0, 0.0); STATES];
-        for (i, yi) in y.iter_mut().enumerate() {
-            for (j, xj) in x.iter().enumerate() {
-                *yi += *xj * t[(i, j)];
-            }
-        }
-        // Rates are scaled by max(|λ|, RATE_SCALE_FLOOR): below it a tiny rate would stand for
-        // a large attitude change and swamp the content of a slow root.
-        let mag = lambda.norm().max(RATE_SCALE_FLOOR);
-        y[0] /= v0;
-        for yi in &mut y[3..6] {
-            *yi /= mag;
-        }
-        y[9] *= mag / v0;
-        let mut content = y.map(|c| c.norm_sqr());
-        let total: f64 = content.iter().sum();
-        for c in &mut content {
-            *c /= total.max(1e-300);
-        }
-        let (kind, lon_share) = classify(&content, lambda);
-        let wn = lambda.norm();
-        // A neutral root is reported as λ = 0 (its computed value is round-off).
-        let re = if kind == ModeKind::Neutral {
-            0.0
-        } else {
-            lambda.re
-        };
-        out.push(Mode {
-            kind,
-            eigenvalue: if kind == ModeKind::Neutral {
-                C64::new(0.0, 0.0)
-            } else {
-                lambda
-            },
-            content,
-            longitudinal_share: lon_share,
-            natural_frequency_rps: wn,
-            damping_ratio: if wn > 0.0 && re != 0.0 { -re / wn } else { 0.0 },
-            damped_frequency_rps: lambda.im,
-            period_s: (lambda.im > 0.0).then(|| std::f64::consts::TAU / lambda.im),
-            time_constant_s: if re != 0.0 { -1.0 / re } else { f64::INFINITY },
-            time_to_half_or_double_s: if re != 0.0 {
-                std::f64::consts::LN_2 / re.abs()
-            } else {
-                f64::INFINITY
-            },
-            stable: re < 0.0,
-        });
-    }
+    let mut out: Vec<Mode> = a
+        .complex_eigenvalues()
+        .iter()
+        .filter_map(|&lambda| upper_half(lambda))
+        .map(|lambda| characterise(lambda, &eigenvector(&a, lambda), &t, &model.x0))
+        .collect();
     out.sort_by(|a, b| b.eigenvalue.norm().total_cmp(&a.eigenvalue.norm()));
     out
+}
+
+/// λ with Im λ ≥ 0 (a real root with round-off imaginary part made real); None for the lower
+/// member of a pair.
+fn upper_half(lambda: C64) -> Option<C64> {
+    if lambda.im < -1e-9 {
+        None
+    } else if lambda.im.abs() <= 1e-9 {
+        Some(C64::new(lambda.re, 0.0))
+    } else {
+        Some(lambda)
+    }
+}
+
+/// Eigen-analysis of a closed-loop model (the 10 rigid states followed by extra states):
+/// every mode with its smallest relative distance min_k |λ − a_kk|/|λ| to an extra state's own
+/// pole; modes closer than [`CONTROLLER_POLE_DISTANCE`] are [`ModeKind::Controller`], the rest
+/// are identified by the rigid-body part of their eigenvector as in [`modes`].
+pub fn augmented_modes(model: &AugmentedModel) -> Vec<(Mode, f64)> {
+    let a = &model.a;
+    let n = a.nrows();
+    let t = wind_variable_map(&model.x0);
+    let mut out: Vec<(Mode, f64)> = a
+        .complex_eigenvalues()
+        .iter()
+        .filter_map(|&lambda| upper_half(lambda))
+        .map(|lambda| {
+            let shift = lambda * (1.0 + 1e-10) + C64::new(1e-12, 1e-12);
+            let m = DMatrix::<C64>::from_fn(n, n, |i, j| {
+                C64::new(a[(i, j)], 0.0) - if i == j { shift } else { 0.0.into() }
+            });
+            let lu = m.lu();
+            let mut x = DVector::<C64>::from_fn(n, |i, _| C64::new(1.0 + i as f64 * 0.1, 0.0));
+            for _ in 0..4 {
+                let Some(y) = lu.solve(&x) else { break };
+                let norm = y.norm();
+                if !(norm.is_finite() && norm > 0.0) {
+                    break;
+                }
+                x = y / C64::new(norm, 0.0);
+            }
+            let rigid: [C64; STATES] = std::array::from_fn(|i| x[i]);
+            let distance = (STATES..n)
+                .map(|k| (lambda - a[(k, k)]).norm() / lambda.norm().max(1e-300))
+                .fold(f64::INFINITY, f64::min);
+            let mut mode = characterise(lambda, &rigid, &t, &model.x0);
+            if distance < CONTROLLER_POLE_DISTANCE {
+                mode.kind = ModeKind::Controller;
+            }
+            (mode, distance)
+        })
+        .collect();
+    out.sort_by(|a, b| b.0.eigenvalue.norm().total_cmp(&a.0.eigenvalue.norm()));
+    out
+}
+
+/// The mode of eigenvalue λ with rigid-body eigenvector part `x`.
+fn characterise(
+    lambda: C64,
+    x: &[C64; STATES],
+    t: &SMatrix<f64, STATES, STATES>,
+    x0: &crate::linearize::Reduced,
+) -> Mode {
+    let v0 = (x0[0].powi(2) + x0[1].powi(2) + x0[2].powi(2)).sqrt();
+    // Characteristic variables.
+    let mut y = [C64::new(0.0, 0.0); STATES];
+    for (i, yi) in y.iter_mut().enumerate() {
+        for (j, xj) in x.iter().enumerate() {
+            *yi += *xj * t[(i, j)];
+        }
+    }
+    // Rates are scaled by max(|λ|, RATE_SCALE_FLOOR): below it a tiny rate would stand for
+    // a large attitude change and swamp the content of a slow root.
+    let mag = lambda.norm().max(RATE_SCALE_FLOOR);
+    y[0] /= v0;
+    for yi in &mut y[3..6] {
+        *yi /= mag;
+    }
+    y[9] *= mag / v0;
+    let mut content = y.map(|c| c.norm_sqr());
+    let total: f64 = content.iter().sum();
+    for c in &mut content {
+        *c /= total.max(1e-300);
+    }
+    let (kind, lon_share) = classify(&content, lambda);
+    let wn = lambda.norm();
+    // A neutral root is reported as λ = 0 (its computed value is round-off).
+    let re = if kind == ModeKind::Neutral {
+        0.0
+    } else {
+        lambda.re
+    };
+    Mode {
+        kind,
+        eigenvalue: if kind == ModeKind::Neutral {
+            C64::new(0.0, 0.0)
+        } else {
+            lambda
+        },
+        content,
+        longitudinal_share: lon_share,
+        natural_frequency_rps: wn,
+        damping_ratio: if wn > 0.0 && re != 0.0 { -re / wn } else { 0.0 },
+        damped_frequency_rps: lambda.im,
+        period_s: (lambda.im > 0.0).then(|| std::f64::consts::TAU / lambda.im),
+        time_constant_s: if re != 0.0 { -1.0 / re } else { f64::INFINITY },
+        time_to_half_or_double_s: if re != 0.0 {
+            std::f64::consts::LN_2 / re.abs()
+        } else {
+            f64::INFINITY
+        },
+        stable: re < 0.0,
+    }
 }
 
 /// The first mode of a kind.
@@ -243,8 +308,9 @@ pub fn candidate(modes: &[Mode], kind: ModeKind) -> Option<&Mode> {
     if let Some(m) = find(modes, kind) {
         return Some(m);
     }
-    let lateral = |m: &&Mode| m.longitudinal_share < 0.5 && m.kind != ModeKind::Neutral;
-    let longitudinal = |m: &&Mode| m.longitudinal_share >= 0.5 && m.kind != ModeKind::Neutral;
+    let rigid = |m: &&Mode| !matches!(m.kind, ModeKind::Neutral | ModeKind::Controller);
+    let lateral = |m: &&Mode| m.longitudinal_share < 0.5 && rigid(m);
+    let longitudinal = |m: &&Mode| m.longitudinal_share >= 0.5 && rigid(m);
     let complex = |m: &&Mode| m.eigenvalue.im > 0.0;
     let yaw = |m: &Mode| (m.content[1] + m.content[5]) / m.content.iter().sum::<f64>();
     let by_speed = |a: &&Mode, b: &&Mode| a.eigenvalue.norm().total_cmp(&b.eigenvalue.norm());

@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 use crate::airdata::AirData;
 use crate::attitude::EulerAngles;
 use crate::earth::Navigation;
+use crate::wind::WindSample;
 
 /// What an evaluation is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,6 +45,8 @@ pub struct Record<D> {
     /// Specific force over standard gravity, body axes (n_z < 0 in level flight, so the usual
     /// "load factor" is −n_z).
     pub load_factor_body: Vector3<f64>,
+    /// The wind at the vehicle: mean + gusts + turbulence, their rates and sensed rotation.
+    pub wind: WindSample,
     pub detail: D,
 }
 
@@ -61,6 +64,7 @@ impl<D: Default> Default for Record<D> {
                 velocity_earth_body_mps: Vector3::zeros(),
                 omega_body_wrt_earth_rps: Vector3::zeros(),
                 omega_body_wrt_ned_rps: Vector3::zeros(),
+                omega_body_wrt_inertial_rps: Vector3::zeros(),
                 gravity_body_mps2: Vector3::zeros(),
                 gravity_magnitude_mps2: 0.0,
             },
@@ -74,6 +78,7 @@ impl<D: Default> Default for Record<D> {
             force_body_n: Vector3::zeros(),
             moment_body_nm: Vector3::zeros(),
             load_factor_body: Vector3::zeros(),
+            wind: WindSample::CALM,
             detail: D::default(),
         }
     }

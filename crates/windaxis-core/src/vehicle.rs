@@ -116,6 +116,18 @@ pub trait LoadModel: Send + Sync {
     /// increments, exactly as a fresh evaluation there would.
     fn shift_detail(&self, _detail: &mut Self::Detail, _d_alpha_dot: f64, _d_beta_dot: f64) {}
 
+    /// After the α̇/β̇ solve, at the final flight condition and loads: completes `detail`
+    /// (a controller evaluates its law here, derivative-dependent signals included). Called at
+    /// every evaluation, before [`LoadModel::extra_state_derivatives`].
+    fn finish_detail(
+        &self,
+        _flight: &FlightCondition<'_>,
+        _loads: &Loads,
+        _controls: &Self::Controls,
+        _detail: &mut Self::Detail,
+    ) {
+    }
+
     /// Derivatives of the extra states (slots 13…), given the final flight condition.
     fn extra_state_derivatives(
         &self,
@@ -226,7 +238,7 @@ where
         }
         let env = &self.environment;
         let rigid = RigidBodyState::from_vector(x);
-        let nav = env.earth.navigation(&rigid);
+        let nav = env.earth.navigation(t_s, &rigid);
         let air_state = env.atmosphere.air(nav.altitude_m)?;
         let wind = env.wind.sample(t_s, &nav.position_ned_m, nav.altitude_m);
         let wind_body = nav.body_from_ned * wind.velocity_ned_mps;
@@ -236,7 +248,9 @@ where
         } else {
             AirData::without_angles(velocity_air, &air_state)
         };
-        let omega_air = nav.omega_body_wrt_earth_rps;
+        // ω_air = ω_b/e − ω_g: the sensed air-mass rotation (gusts, shear) removed.
+        let omega_air =
+            nav.omega_body_wrt_earth_rps - wind.air_rotation_body_rps(&nav.body_from_ned);
         // d/dt v_air (body frame) = f + b + ω_b/n × (C_bn w) − C_bn ẇ (physics.md §3).
         let bias = env.earth.earth_relative_acceleration_bias(&rigid, &nav)
             + nav.omega_body_wrt_ned_rps.cross(&wind_body)
@@ -327,6 +341,7 @@ where
             record.alpha_dot_rps = ab.x;
             record.beta_dot_rps = ab.y;
             record.omega_air_body_rps = omega_air;
+            record.wind = wind;
             record.omega_wind_body_rps = omega_wind_body;
             record.omega_wind_wind_rps = air.body_to_wind() * omega_wind_body;
             record.force_body_n = loads.force_body_n;
@@ -398,18 +413,19 @@ where
         dx[QUATERNION + 2] = q_dot.j;
         dx[QUATERNION + 3] = q_dot.k;
         dx.fixed_rows_mut::<3>(ANGULAR_RATE).copy_from(&omega_dot);
+        let flight = FlightCondition {
+            time_s: t_s,
+            air: &e.air,
+            navigation: nav,
+            omega_air_body_rps: e.omega_air,
+            alpha_dot_rps: e.alpha_beta_dot.x,
+            beta_dot_rps: e.alpha_beta_dot.y,
+            omega_wind_body_rps: e.omega_wind_body,
+            extra_states: &x.as_slice()[EXTRA.min(N)..],
+        };
+        self.load_model
+            .finish_detail(&flight, loads, held, &mut record.detail);
         if N > EXTRA {
-            let extra = &x.as_slice()[EXTRA..];
-            let flight = FlightCondition {
-                time_s: t_s,
-                air: &e.air,
-                navigation: nav,
-                omega_air_body_rps: e.omega_air,
-                alpha_dot_rps: e.alpha_beta_dot.x,
-                beta_dot_rps: e.alpha_beta_dot.y,
-                omega_wind_body_rps: e.omega_wind_body,
-                extra_states: extra,
-            };
             self.load_model.extra_state_derivatives(
                 &flight,
                 held,

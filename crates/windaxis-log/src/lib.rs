@@ -59,7 +59,9 @@
 //! leaves an unfinished `.tmp` that `rerun mcap convert --recover` can salvage up to the last
 //! complete chunk.
 
+pub mod feedback;
 pub mod frames;
+pub mod gust;
 pub mod proto;
 pub mod scene;
 pub mod verify;

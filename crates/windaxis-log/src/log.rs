@@ -15,7 +15,9 @@ use foxglove::messages::{
 };
 use mcap::records::MessageHeader;
 
+use crate::feedback::{FEEDBACK_DESCRIPTOR, FEEDBACK_SCHEMA_NAME, Feedback};
 use crate::frames::{attitude_flu_to_enu, ned_to_enu};
+use crate::gust::{GUST_DESCRIPTOR, GUST_SCHEMA_NAME, Gust, GustSample};
 use crate::proto::{self, STATE_DESCRIPTOR, STATE_SCHEMA_NAME};
 use crate::scene::{self, Trail};
 use crate::{EventLevel, LogError, LogSettings, ModelKind, RunInfo, StateSample, WORLD_FRAME};
@@ -125,6 +127,8 @@ enum SchemaKind {
     State = 3,
     SceneUpdate = 4,
     Log = 5,
+    Gust = 6,
+    Feedback = 7,
 }
 
 struct Run {
@@ -137,6 +141,10 @@ struct Run {
     location: LocationFix,
     scene: SceneUpdate,
     trail: Trail,
+    /// `/<run>/gust`, created with the run's first gust sample.
+    gust: Option<(Chan, Gust)>,
+    /// `/<run>/feedback`, created with the run's first feedback sample.
+    feedback: Option<(Chan, Feedback)>,
     samples: u64,
     last_time: Option<(u64, f64)>,
 }
@@ -400,6 +408,8 @@ impl McapLog {
             location,
             scene,
             trail: Trail::new(),
+            gust: None,
+            feedback: None,
             samples: 0,
             last_time: None,
         });
@@ -499,6 +509,65 @@ impl McapLog {
                 scene::trail_points(&mut r.scene).pop();
             }
         }
+        inner.flush_if_full()
+    }
+
+    /// Logs one wind-disturbance sample of `run` on `/<run>/gust` (`windaxis.v1.Gust`; the
+    /// channel is created with the first sample). Call it after [`log_state`](Self::log_state)
+    /// for the same time.
+    pub fn log_gust(&mut self, run: RunId, sample: &GustSample) -> Result<(), LogError> {
+        let inner = self.inner_mut();
+        inner.check()?;
+        let t = log_time(inner.settings.start_time_unix_ns, sample.time_s)?;
+        let index = run.0 as usize;
+        let name = inner
+            .runs
+            .get(index)
+            .ok_or(LogError::UnknownRun(run.0))?
+            .name
+            .clone();
+        if inner.runs[index].gust.is_none() {
+            let ch =
+                inner.add_channel(SchemaKind::Gust, format!("/{name}/gust"), BTreeMap::new())?;
+            inner.runs[index].gust = Some((ch, Gust::new(&name)));
+        }
+        let (ch, msg) = inner.runs[index].gust.as_mut().expect("created above");
+        msg.update_from(sample);
+        inner.batch.push(ch, t, msg);
+        inner.flush_if_full()
+    }
+
+    /// Logs the outputs of a run's feedback blocks on `/<run>/feedback` (`windaxis.v1.Feedback`;
+    /// the channel is created with the first sample, with these block `names`; later calls
+    /// reuse them). Call it after [`log_state`](Self::log_state) for the same time.
+    pub fn log_feedback(
+        &mut self,
+        run: RunId,
+        time_s: f64,
+        names: &[String],
+        values: &[f64],
+    ) -> Result<(), LogError> {
+        let inner = self.inner_mut();
+        inner.check()?;
+        let t = log_time(inner.settings.start_time_unix_ns, time_s)?;
+        let index = run.0 as usize;
+        let name = inner
+            .runs
+            .get(index)
+            .ok_or(LogError::UnknownRun(run.0))?
+            .name
+            .clone();
+        if inner.runs[index].feedback.is_none() {
+            let ch = inner.add_channel(
+                SchemaKind::Feedback,
+                format!("/{name}/feedback"),
+                BTreeMap::new(),
+            )?;
+            inner.runs[index].feedback = Some((ch, Feedback::new(&name, names)));
+        }
+        let (ch, msg) = inner.runs[index].feedback.as_mut().expect("created above");
+        msg.update(time_s, values);
+        inner.batch.push(ch, t, msg);
         inner.flush_if_full()
     }
 
@@ -672,6 +741,16 @@ impl Inner {
                     STATE_SCHEMA_NAME,
                     "protobuf",
                     STATE_DESCRIPTOR,
+                )),
+                SchemaKind::Gust => Some(foxglove::Schema::new(
+                    GUST_SCHEMA_NAME,
+                    "protobuf",
+                    GUST_DESCRIPTOR,
+                )),
+                SchemaKind::Feedback => Some(foxglove::Schema::new(
+                    FEEDBACK_SCHEMA_NAME,
+                    "protobuf",
+                    FEEDBACK_DESCRIPTOR,
                 )),
             }
             .expect("Foxglove's well-known types have schemas");

@@ -3,6 +3,7 @@
 use windaxis_aero::data::ForceAxes;
 use windaxis_analysis::fit::{self, DampedSinusoid, Exponential};
 
+use crate::feedback_file::FEEDBACK_SIGNAL_PREFIX;
 use crate::outputs::Output;
 use crate::run::RunEnd;
 use crate::scenario::{Fit, Scenario};
@@ -18,10 +19,23 @@ pub const COMPARED: [Output; 6] = [
     Output::Altitude,
 ];
 
-/// The series `compare` needs for a scenario.
+/// The first `RMS_SIGNALS` of [`COMPARED`] (β, p, r, φ): each run's RMS in the window.
+pub const RMS_SIGNALS: usize = 4;
+
+/// Signals whose steady values (means over the last [`STEADY_FRACTION`] of the analysis
+/// window) `compare` reports, with every `[[feedback]]` block's output after them: how much
+/// rudder and sideslip a feedback law holds in a steady turn.
+pub const STEADY: [Output; 4] = [Output::Rudder, Output::Beta, Output::R, Output::Roll];
+/// Share of the analysis window, at its end, the steady values are averaged over.
+pub const STEADY_FRACTION: f64 = 0.25;
+
+/// The series `compare` needs for a scenario: [`COMPARED`], the analysis signal, [`STEADY`],
+/// the feedback blocks.
 pub fn series_for(s: &Scenario) -> Series {
     let mut signals = COMPARED.to_vec();
     signals.push(s.analysis.signal);
+    signals.extend(STEADY);
+    signals.extend((0..s.feedback.names.len()).map(Output::Feedback));
     Series::new(signals, s.models.len())
 }
 
@@ -50,6 +64,12 @@ pub struct RunMetrics {
     pub final_time_s: f64,
     /// Peak |signal − its value at the window start| in the window.
     pub peak_excursion: f64,
+    /// (signal, RMS about zero in the window) of β, p, r, φ: the lateral-directional response
+    /// to disturbances such as turbulence.
+    pub rms: Vec<(String, f64)>,
+    /// (signal, mean over the last [`STEADY_FRACTION`] of the window) of [`STEADY`] and the
+    /// feedback blocks (`feedback.<name>`).
+    pub steady: Vec<(String, f64)>,
     pub fit: ResponseFit,
 }
 
@@ -100,6 +120,33 @@ pub fn compare(
                     ResponseFit::Exponential,
                 ),
             };
+            let rms = COMPARED[..RMS_SIGNALS]
+                .iter()
+                .enumerate()
+                .map(|(j, signal)| {
+                    let sum2: f64 = window.iter().map(|(_, v)| v[j] * v[j]).sum();
+                    let n = window.len().max(1) as f64;
+                    (signal.name(force_axes), (sum2 / n).sqrt())
+                })
+                .collect();
+            let tail: Vec<&Vec<f64>> = window
+                .iter()
+                .filter(|(t, _)| *t >= w1 - STEADY_FRACTION * (w1 - w0) - 1e-9)
+                .map(|(_, v)| v)
+                .collect();
+            let steady_names = STEADY.iter().map(|o| o.name(force_axes)).chain(
+                s.feedback
+                    .names
+                    .iter()
+                    .map(|n| format!("{FEEDBACK_SIGNAL_PREFIX}{n}")),
+            );
+            let steady = steady_names
+                .enumerate()
+                .map(|(j, name)| {
+                    let sum: f64 = tail.iter().map(|v| v[analysis_index + 1 + j]).sum();
+                    (name, sum / tail.len().max(1) as f64)
+                })
+                .collect();
             RunMetrics {
                 model: s.models[k].model.name().to_string(),
                 description: descriptions.get(k).cloned().unwrap_or_default(),
@@ -108,6 +155,8 @@ pub fn compare(
                     .map_or("not run".into(), |e| e.reason.to_string()),
                 final_time_s: ends.get(k).map_or(0.0, |e| e.final_time_s),
                 peak_excursion,
+                rms,
+                steady,
                 fit,
             }
         })

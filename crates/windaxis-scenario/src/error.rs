@@ -527,6 +527,18 @@ impl<'a> At<'a> {
         self.positive(&g, what)
     }
 
+    /// An optional `[a, b, c]` in degrees (or degrees per second) as radians; zeros when absent.
+    pub(crate) fn degrees3(
+        &self,
+        key: &'static str,
+        value: &Option<NumArray>,
+        components: &str,
+    ) -> Result<Vector3<f64>, FileError> {
+        Ok(self
+            .vector3(&[(key, value, std::f64::consts::PI / 180.0)], components)?
+            .map_or_else(Vector3::zeros, |v| v.0))
+    }
+
     /// A 3-vector under one of several spellings (key, value, factor); None if absent.
     /// `components` names them for messages, e.g. `[x, y, z] (body axes)`.
     pub(crate) fn vector3(

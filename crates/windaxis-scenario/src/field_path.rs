@@ -10,12 +10,10 @@
 //!   it (a rate term of one model applies to that model only), as a scenario override;
 //! - `mass.mass_kg`, `geometry.span_m`.
 
-use nalgebra::Vector3;
 use windaxis_aero::data::{AXIAL, ForceAxes, ModelKind, Variable, coefficient_name};
 use windaxis_analysis::trim::Turn;
 use windaxis_core::integrate::FixedStep;
 use windaxis_core::mass::MassProperties;
-use windaxis_core::wind::WindField;
 
 use crate::aircraft_file::{TERM_KEYS, TermUnit};
 use crate::scenario::{Initial, Integrator, Scenario};
@@ -200,6 +198,10 @@ pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, Str
                     .map_err(|e| format!("{p} = {value} (step {step_s} s): {e}"))?;
             }
             out.simulation.duration_s = value;
+            out.wind = out
+                .wind
+                .covering(value)
+                .map_err(|e| format!("{p} = {value}: turbulence: {e}"))?;
             // Keep the analysis window inside the run.
             let (w0, w1) = out.analysis.window_s;
             if w1 > value {
@@ -211,14 +213,10 @@ pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, Str
             }
         }
         Field::Wind(i) => {
-            let mut v = match &s.wind {
-                WindField::Steady { velocity_ned_mps } => *velocity_ned_mps,
-                WindField::Calm => Vector3::zeros(),
-            };
+            // The steady part; gusts, turbulence and an altitude table superpose on it.
+            let mut v = s.wind.steady_ned_mps();
             v[*i] = value;
-            out.wind = WindField::Steady {
-                velocity_ned_mps: Vector3::new(v.x, v.y, v.z),
-            };
+            out.wind = s.wind.with_steady(v);
         }
         Field::Aero {
             coefficient,

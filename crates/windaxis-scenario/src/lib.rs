@@ -8,22 +8,31 @@
 //!   method and note;
 //! - [`load_scenario`] / [`parse_scenario`]: a scenario file validated against the aircraft
 //!   file it names (loaded with [`load_aircraft`]) and converted to SI as a [`Scenario`];
-//! - [`FileError`]: `FILE:LINE:COLUMN: FIELD: REASON`.
+//! - [`FileError`]: `FILE:LINE:COLUMN: FIELD: REASON`;
+//! - [`campaign`]: sweeps, Monte Carlo samples (drawn with the pinned generators of [`rng`]),
+//!   shards, sweep files and resuming an interrupted campaign's results table.
 //!
 //! No panics on user data: every problem of a file is a [`FileError`].
 
 pub mod aircraft_file;
 pub mod campaign;
+pub mod check_case;
 pub mod compare;
+pub mod daveml_scenario;
+pub mod daveml_trim;
 pub mod error;
+pub mod feedback_file;
 pub mod field_path;
+pub mod nesc;
 pub mod outputs;
+pub use windaxis_core::rng;
 pub mod run;
 pub mod scenario;
 pub mod scenario_file;
 pub mod signals;
 pub mod sinks;
 pub mod units;
+mod wind_file;
 mod write;
 
 pub use aircraft_file::{

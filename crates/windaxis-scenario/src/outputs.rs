@@ -3,10 +3,11 @@
 
 use windaxis_aero::aircraft::AircraftDetail;
 use windaxis_aero::data::{ForceAxes, coefficient_name};
+use windaxis_core::feedback::ControlledDetail;
 use windaxis_core::record::Record;
 
-/// The record a vehicle run produces.
-pub type VehicleRecord = Record<AircraftDetail>;
+/// The record a vehicle run produces (the aircraft's detail and the feedback law's output).
+pub type VehicleRecord = Record<ControlledDetail<AircraftDetail>>;
 
 /// Which part of a coefficient.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,10 +51,19 @@ pub enum Output {
     Flap,
     Throttle,
     Thrust,
+    /// Wind at the vehicle (mean + gusts + turbulence), NED, m/s.
+    Wind(usize),
+    /// The gust and turbulence part of the wind, NED, m/s.
+    Gust(usize),
+    /// The sensed air-mass rotation ω_g = ω_b − ω_air, body axes.
+    GustRate(usize),
     Coefficient(usize, CoefficientPart),
+    /// The output of `[[feedback]]` block i, in its own units (named `feedback.<block name>`
+    /// by the scenario: see [`crate::scenario::Feedback`]).
+    Feedback(usize),
 }
 
-const PLAIN: [(Output, &str); 28] = [
+const PLAIN: [(Output, &str); 37] = [
     (Output::Time, "time_s"),
     (Output::Airspeed, "airspeed_mps"),
     (Output::Alpha, "alpha_deg"),
@@ -82,6 +92,15 @@ const PLAIN: [(Output, &str); 28] = [
     (Output::Flap, "flap_deg"),
     (Output::Throttle, "throttle"),
     (Output::Thrust, "thrust_n"),
+    (Output::Wind(0), "wind_north_mps"),
+    (Output::Wind(1), "wind_east_mps"),
+    (Output::Wind(2), "wind_down_mps"),
+    (Output::Gust(0), "gust_north_mps"),
+    (Output::Gust(1), "gust_east_mps"),
+    (Output::Gust(2), "gust_down_mps"),
+    (Output::GustRate(0), "gust_p_dps"),
+    (Output::GustRate(1), "gust_q_dps"),
+    (Output::GustRate(2), "gust_r_dps"),
 ];
 
 const PARTS: [(CoefficientPart, &str); 4] = [
@@ -121,6 +140,7 @@ impl Output {
 
     pub fn name(self, force_axes: ForceAxes) -> String {
         match self {
+            Output::Feedback(i) => format!("feedback[{i}]"),
             Output::Coefficient(i, part) => {
                 let suffix = PARTS
                     .iter()
@@ -178,6 +198,12 @@ impl Output {
             Output::Flap => deg(c.flap_rad),
             Output::Throttle => c.throttle,
             Output::Thrust => r.detail.thrust_n,
+            Output::Wind(i) => r.wind.velocity_ned_mps[i],
+            Output::Gust(i) => r.wind.gust_velocity_ned_mps[i],
+            Output::GustRate(i) => {
+                deg(r.navigation.omega_body_wrt_earth_rps[i] - r.omega_air_body_rps[i])
+            }
+            Output::Feedback(i) => r.detail.controller.values[i],
             Output::Coefficient(i, part) => {
                 let b = &r.detail.coefficients;
                 match part {

@@ -6,7 +6,7 @@ use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector3;
-use windaxis_aero::actuator::Actuated;
+use windaxis_aero::actuator::{Actuated, Channel};
 use windaxis_aero::aircraft::Aircraft;
 use windaxis_aero::convert::{Mapping, to_corrected, to_legacy};
 use windaxis_aero::data::{AeroData, DataError, ModelKind};
@@ -15,13 +15,15 @@ use windaxis_analysis::trim::{TrimError, TrimPoint, trim};
 use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::attitude::quaternion_from_euler;
 use windaxis_core::earth::FlatEarth;
+use windaxis_core::feedback::{BlockDiagram, Controlled, FeedbackError};
 use windaxis_core::integrate::adaptive::run_adaptive;
 use windaxis_core::integrate::{FixedStep, run_fixed_step};
 use windaxis_core::state::{RigidBodyState, StateVector};
 use windaxis_core::vehicle::{AircraftDynamics, Environment, ScheduleFn};
 
 use crate::outputs::{Output, VehicleRecord};
-use crate::scenario::{Initial, Integrator, ModelChoice, Override, Scenario};
+use crate::scenario::{Feedback, Initial, Integrator, ModelChoice, Override, Scenario};
+use crate::units::RAD_PER_DEG;
 
 /// A model of the scenario, ready to fly.
 #[derive(Debug, Clone)]
@@ -35,6 +37,50 @@ pub struct PreparedModel {
     pub initial_state: StateVector<13>,
     pub initial_controls: Controls,
     pub trim: Option<TrimPoint>,
+    /// The scenario's feedback blocks (flown around `vehicle`, see [`controlled`]).
+    pub feedback: Feedback,
+}
+
+/// What a scenario flies: the actuated aircraft with the feedback law in the loop.
+pub type FlownVehicle = Controlled<Actuated<DerivativeModel>, BlockDiagram>;
+
+/// Adds a feedback command to a channel: degrees for surfaces, a fraction for the throttle (the
+/// units of docs/scenario-format.md's `[[feedback]]`).
+fn add_feedback_command(c: &mut Controls, channel: usize, value: f64) {
+    let ch = Channel::ALL[channel];
+    let scale = if ch == Channel::Throttle {
+        1.0
+    } else {
+        RAD_PER_DEG
+    };
+    ch.set(c, ch.get(c) + value * scale);
+}
+
+/// `vehicle` with `law` in the loop: the law's states follow the actuator positions.
+pub fn controlled(
+    vehicle: &Actuated<DerivativeModel>,
+    law: &BlockDiagram,
+) -> Result<FlownVehicle, FeedbackError> {
+    let limits = &vehicle.aircraft.control_limits;
+    let actuated: Vec<bool> = Channel::ALL
+        .iter()
+        .map(|c| c.limits(limits).rate_max_per_s.is_some())
+        .collect();
+    Controlled::new(
+        vehicle.clone(),
+        law.clone(),
+        vehicle.channels.len(),
+        add_feedback_command,
+        &actuated,
+    )
+}
+
+/// The extra states of a flown vehicle at rest at `controls`: actuator positions, then the
+/// law's states at zero.
+pub fn initial_extra_states(v: &FlownVehicle, controls: &Controls) -> Vec<f64> {
+    let mut x = v.inner.initial_states(controls);
+    x.resize(v.state_end(), 0.0);
+    x
 }
 
 /// Why a scenario could not be set up.
@@ -139,6 +185,7 @@ pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
                 initial_state,
                 initial_controls,
                 trim: trim_point,
+                feedback: s.feedback.clone(),
             })
         })
         .collect()
@@ -229,20 +276,26 @@ pub fn fly(
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunEnd, String> {
     let m = &models[index];
+    let vehicle = controlled(&m.vehicle, &m.feedback.diagram).map_err(|e| e.to_string())?;
+    // The smallest instantiated state count that holds the actuators and the law's states
+    // (exact up to 22; slots beyond them stay zero, which only loosens the adaptive
+    // integrator's RMS error norm, by at most √(26/23) ≈ 6 %).
+    let needed = 13 + vehicle.state_end();
     macro_rules! with_states {
         ($($n:literal),*) => {
-            match m.vehicle.channels.len() {
-                $(k if 13 + k == $n => fly_n::<$n>(s, m, index, sink, interrupt, progress),)*
-                k => Err(format!("{k} actuated channels: at most 5 are supported")),
+            match needed {
+                $(k if k <= $n => fly_n::<$n>(s, m, vehicle, index, sink, interrupt, progress),)*
+                k => Err(format!("{k} states: at most 34 are supported")),
             }
         };
     }
-    with_states!(13, 14, 15, 16, 17, 18)
+    with_states!(13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 26, 30, 34)
 }
 
 fn fly_n<const N: usize>(
     s: &Scenario,
     m: &PreparedModel,
+    vehicle: FlownVehicle,
     index: usize,
     sink: &mut dyn Sink,
     interrupt: &AtomicBool,
@@ -250,9 +303,10 @@ fn fly_n<const N: usize>(
 ) -> Result<RunEnd, String> {
     let base = m.initial_controls;
     let inputs = s.inputs.clone();
+    let extra = initial_extra_states(&vehicle, &base);
     let mut dynamics = AircraftDynamics::new(
         m.environment.clone(),
-        m.vehicle.clone(),
+        vehicle,
         ScheduleFn {
             function: move |t: f64| inputs.at(&base, t),
             breakpoints_s: s.inputs.breakpoints_s(),
@@ -261,7 +315,7 @@ fn fly_n<const N: usize>(
     dynamics.euler_every_evaluation = needs_euler(s);
     let mut x0 = StateVector::<N>::zeros();
     x0.fixed_rows_mut::<13>(0).copy_from(&m.initial_state);
-    for (k, v) in m.vehicle.initial_states(&base).into_iter().enumerate() {
+    for (k, v) in extra.into_iter().enumerate() {
         x0[13 + k] = v;
     }
     let duration = s.simulation.duration_s;

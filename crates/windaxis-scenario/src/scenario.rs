@@ -122,6 +122,31 @@ impl ChannelInputs {
     }
 }
 
+/// The scenario's `[[feedback]]` blocks, validated and compiled (empty without feedback).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Feedback {
+    /// Block names in file order; block `i` is logged as `feedback.<names[i]>`.
+    pub names: Vec<String>,
+    pub blocks: Vec<windaxis_core::feedback::Block>,
+    pub diagram: windaxis_core::feedback::BlockDiagram,
+}
+
+impl Feedback {
+    /// No blocks.
+    pub fn none() -> Feedback {
+        Feedback {
+            names: Vec::new(),
+            blocks: Vec::new(),
+            diagram: windaxis_core::feedback::BlockDiagram::compile(&[])
+                .expect("an empty diagram compiles"),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.blocks.is_empty()
+    }
+}
+
 /// A stop condition on a named signal.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SignalLimit {
@@ -181,6 +206,8 @@ pub struct Scenario {
     /// The aircraft's limits with the scenario's overrides applied.
     pub control_limits: ControlLimits,
     pub actuator_time_constant_s: f64,
+    /// `[[feedback]]` blocks, added to the pilot's inputs.
+    pub feedback: Feedback,
     pub stop: Stop,
     pub output: OutputSettings,
     pub analysis: Analysis,

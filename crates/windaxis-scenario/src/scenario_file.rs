@@ -9,7 +9,6 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use nalgebra::Vector3;
 use serde::Deserialize;
 use toml::Spanned;
 use windaxis_aero::aircraft::{ChannelLimits, ControlLimits};
@@ -34,6 +33,8 @@ use crate::scenario::{
 };
 use crate::signals::Component;
 use crate::units::{DEG_PER_RAD, FOOT_M, KNOT_MPS, RAD_PER_DEG};
+use crate::wind_file::WindContext;
+use crate::wind_file::WindRaw;
 
 /// The scenario-file schema version this crate reads.
 pub const SCENARIO_SCHEMA_VERSION: i64 = 1;
@@ -88,6 +89,7 @@ struct ScenarioRaw {
     simulation: Spanned<SimulationRaw>,
     inputs: Option<Vec<Spanned<InputRaw>>>,
     controls: Option<Spanned<ControlsRaw>>,
+    feedback: Option<Vec<Spanned<crate::feedback_file::BlockRaw>>>,
     stop: Option<Spanned<StopRaw>>,
     output: Option<Spanned<OutputRaw>>,
     analysis: Option<Spanned<AnalysisRaw>>,
@@ -134,16 +136,7 @@ struct InitialRaw {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct WindRaw {
-    velocity_ned_mps: Option<NumArray>,
-    from_deg: Option<Num>,
-    speed_mps: Option<Num>,
-    speed_kt: Option<Num>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SimulationRaw {
+pub(crate) struct SimulationRaw {
     duration_s: Num,
     integrator: Option<Str>,
     step_s: Option<Num>,
@@ -215,7 +208,7 @@ struct LimitRaw {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct OutputRaw {
+pub(crate) struct OutputRaw {
     mcap: Option<Str>,
     csv: Option<Str>,
     log_rate_hz: Option<Num>,
@@ -269,14 +262,20 @@ impl ScenarioRaw {
 
         let (models, legacy_mapping) = validate_models(&top, &self.models, force_axes)?;
         let initial = validate_initial(&top, &self.initial)?;
+        let (simulation, grid) = validate_simulation(&top, &self.simulation)?;
         let wind = match &self.wind {
-            Some(w) => validate_wind(&top, w)?,
+            Some(w) => crate::wind_file::validate_wind(
+                &top,
+                w,
+                &WindContext::of(&initial, &simulation, aircraft.geometry.span_m),
+            )?,
             None => WindField::Calm,
         };
-        let (simulation, grid) = validate_simulation(&top, &self.simulation)?;
         let inputs = validate_inputs(&top, &self.inputs, grid.as_ref())?;
         let (control_limits, actuator_time_constant_s) =
             validate_controls(&top, &self.controls, &aircraft.control_limits)?;
+        let feedback =
+            crate::feedback_file::validate_feedback(&top, &self.feedback, &control_limits)?;
         let stop = validate_stop(&top, &self.stop, force_axes)?;
         let output = validate_output(&top, &self.output, dir, &simulation)?;
         let analysis = validate_analysis(&top, &self.analysis, force_axes, &simulation)?;
@@ -297,6 +296,7 @@ impl ScenarioRaw {
             inputs,
             control_limits,
             actuator_time_constant_s,
+            feedback,
             stop,
             output,
             analysis,
@@ -347,7 +347,7 @@ fn rounded(x: f64) -> String {
 }
 
 /// The first given key (in file order) of `keys`, with its span.
-fn first_given(
+pub(crate) fn first_given(
     keys: &[(&'static str, Option<Range<usize>>)],
 ) -> Option<(&'static str, Range<usize>)> {
     keys.iter()
@@ -355,7 +355,7 @@ fn first_given(
         .min_by_key(|(_, s)| s.start)
 }
 
-fn span_of<T>(v: &Option<Spanned<T>>) -> Option<Range<usize>> {
+pub(crate) fn span_of<T>(v: &Option<Spanned<T>>) -> Option<Range<usize>> {
     v.as_ref().map(|s| s.span())
 }
 
@@ -642,18 +642,8 @@ fn validate_initial(top: &At<'_>, raw: &Spanned<InitialRaw>) -> Result<Initial, 
                 )
             })?
             .0;
-        let euler = at
-            .vector3(
-                &[("euler_deg", &r.euler_deg, RAD_PER_DEG)],
-                "[roll, pitch, yaw]",
-            )?
-            .map_or_else(Vector3::zeros, |v| v.0);
-        let rates = at
-            .vector3(
-                &[("body_rates_dps", &r.body_rates_dps, RAD_PER_DEG)],
-                "[p, q, r]",
-            )?
-            .map_or_else(Vector3::zeros, |v| v.0);
+        let euler = at.degrees3("euler_deg", &r.euler_deg, "[roll, pitch, yaw]")?;
+        let rates = at.degrees3("body_rates_dps", &r.body_rates_dps, "[p, q, r]")?;
         let throttle = match &r.throttle {
             Some(n) => {
                 let v = at.finite("throttle", n)?;
@@ -758,79 +748,9 @@ fn validate_initial(top: &At<'_>, raw: &Spanned<InitialRaw>) -> Result<Initial, 
 
 // --- [wind] -----------------------------------------------------------------------------------
 
-/// (sin, cos) of an angle in degrees, exact at multiples of 90°.
-fn sin_cos_deg(deg: f64) -> (f64, f64) {
-    let r = deg.rem_euclid(360.0);
-    match r {
-        0.0 => (0.0, 1.0),
-        90.0 => (1.0, 0.0),
-        180.0 => (0.0, -1.0),
-        270.0 => (-1.0, 0.0),
-        _ => (r * RAD_PER_DEG).sin_cos(),
-    }
-}
-
-fn validate_wind(top: &At<'_>, raw: &Spanned<WindRaw>) -> Result<WindField, FileError> {
-    let at = top.child("wind", raw.span());
-    let r = raw.get_ref();
-    let velocity = at.vector3(
-        &[("velocity_ned_mps", &r.velocity_ned_mps, 1.0)],
-        "[north, east, down]",
-    )?;
-    let speed = at.one_of(
-        &[
-            ("speed_mps", &r.speed_mps, 1.0),
-            ("speed_kt", &r.speed_kt, KNOT_MPS),
-        ],
-        false,
-    )?;
-    match (velocity, &r.from_deg, speed) {
-        (Some((v, _, _)), None, None) => Ok(WindField::Steady { velocity_ned_mps: v }),
-        (Some(_), from, speed) => {
-            let (key, span) = match (from, speed) {
-                (Some(f), _) => ("from_deg", f.span()),
-                (None, Some(s)) => (s.key, s.span),
-                (None, None) => ("velocity_ned_mps", at.span.clone()),
-            };
-            Err(at.err(
-                key,
-                span,
-                format!("`velocity_ned_mps` and `{key}` both given: give the wind as `velocity_ned_mps` or as `from_deg` with `speed_mps`/`speed_kt`"),
-            ))
-        }
-        (None, Some(from), Some(speed)) => {
-            let direction = at.finite("from_deg", from)?;
-            if speed.value < 0.0 {
-                return Err(at.err(
-                    speed.key,
-                    speed.span,
-                    format!("the wind speed must not be negative, got {}", speed.written),
-                ));
-            }
-            // Blowing from ψ is moving towards ψ + 180°.
-            let (sin, cos) = sin_cos_deg(direction);
-            Ok(WindField::Steady {
-                velocity_ned_mps: Vector3::new(-speed.value * cos, -speed.value * sin, 0.0),
-            })
-        }
-        (None, Some(_), None) => Err(at
-            .missing("speed_mps", &["speed_mps", "speed_kt"])
-            .with_reason(
-                "missing field `speed_mps`: `from_deg` needs the wind speed (`speed_mps` or `speed_kt`)"
-                    .to_owned(),
-            )),
-        (None, None, Some(_)) => Err(at.missing("from_deg", &[]).with_reason(
-            "missing field `from_deg`: a wind speed needs the true direction it blows from".to_owned(),
-        )),
-        (None, None, None) => Err(at.err_here(
-            "an empty [wind]: give `velocity_ned_mps`, or `from_deg` with `speed_mps`/`speed_kt` (leave [wind] out for calm air)",
-        )),
-    }
-}
-
 // --- [simulation] -----------------------------------------------------------------------------
 
-fn validate_simulation(
+pub(crate) fn validate_simulation(
     top: &At<'_>,
     raw: &Spanned<SimulationRaw>,
 ) -> Result<(Simulation, Option<FixedStep>), FileError> {
@@ -1586,7 +1506,7 @@ fn validate_stop(
     })
 }
 
-fn validate_output(
+pub(crate) fn validate_output(
     top: &At<'_>,
     raw: &Option<Spanned<OutputRaw>>,
     dir: &Path,
@@ -1759,14 +1679,5 @@ mod tests {
                 }
             }
         }
-    }
-
-    #[test]
-    fn exact_sines_at_right_angles() {
-        assert_eq!(sin_cos_deg(270.0), (-1.0, 0.0));
-        assert_eq!(sin_cos_deg(-90.0), (-1.0, 0.0));
-        assert_eq!(sin_cos_deg(450.0), (1.0, 0.0));
-        let (s, c) = sin_cos_deg(30.0);
-        assert!((s - 0.5).abs() < 1e-15 && (c - 0.75f64.sqrt()).abs() < 1e-15);
     }
 }

@@ -5,11 +5,16 @@ use std::collections::BTreeMap;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use nalgebra::Vector3;
 use windaxis_aero::data::{ForceAxes, ModelKind, coefficient_name};
+use windaxis_core::record::Record;
+use windaxis_core::wind::WindField;
+use windaxis_log::gust::GustSample;
 use windaxis_log::{
     CoefficientSample, EventLevel, LogSettings, McapLog, RunId, RunInfo, StateSample,
 };
 
+use crate::feedback_file::FEEDBACK_SIGNAL_PREFIX;
 use crate::outputs::{Output, VehicleRecord};
 use crate::run::{PreparedModel, Sink, StopReason, log_decimation};
 use crate::scenario::{Initial, Integrator, Scenario};
@@ -26,9 +31,15 @@ pub fn state_sample(
 ) -> StateSample {
     let n = &r.navigation;
     let c = &r.detail.coefficients;
-    let q = nalgebra::UnitQuaternion::from_matrix(&n.body_from_ned.transpose());
-    let mut coefficients = [CoefficientSample::default(); 6];
-    for (i, s) in coefficients.iter_mut().enumerate() {
+    let lat0 = reference_latitude_deg.to_radians();
+    let mut sample = motion_sample(
+        r,
+        &n.position_ned_m,
+        reference_latitude_deg + (n.position_ned_m.x / MAP_EARTH_RADIUS_M).to_degrees(),
+        reference_longitude_deg
+            + (n.position_ned_m.y / (MAP_EARTH_RADIUS_M * lat0.cos())).to_degrees(),
+    );
+    for (i, s) in sample.coefficients.iter_mut().enumerate() {
         *s = CoefficientSample {
             total: c.total[i],
             static_part: c.static_part[i],
@@ -36,7 +47,27 @@ pub fn state_sample(
             rate_part_2: c.rate_2[i],
         };
     }
-    let lat0 = reference_latitude_deg.to_radians();
+    let controls = &r.detail.controls;
+    sample.elevator_rad = controls.elevator_rad;
+    sample.aileron_rad = controls.aileron_rad;
+    sample.rudder_rad = controls.rudder_rad;
+    sample.flap_rad = controls.flap_rad;
+    sample.throttle = controls.throttle;
+    sample.thrust_n = r.detail.thrust_n;
+    sample
+}
+
+/// The part of a log sample every vehicle has: air data, rates, attitude, position (given:
+/// each Earth model places a vehicle on the viewers' local frame and map its own way), velocity,
+/// load factor. Controls, thrust and coefficients are left at zero.
+pub fn motion_sample<D>(
+    r: &Record<D>,
+    position_ned_m: &Vector3<f64>,
+    latitude_deg: f64,
+    longitude_deg: f64,
+) -> StateSample {
+    let n = &r.navigation;
+    let q = nalgebra::UnitQuaternion::from_matrix(&n.body_from_ned.transpose());
     StateSample {
         time_s: r.time_s,
         airspeed_mps: r.air.airspeed_mps,
@@ -56,21 +87,13 @@ pub fn state_sample(
         pitch_rad: r.euler.pitch_rad,
         yaw_rad: r.euler.yaw_rad,
         attitude_wxyz: [q.w, q.i, q.j, q.k],
-        position_ned_m: n.position_ned_m.into(),
+        position_ned_m: (*position_ned_m).into(),
         velocity_ned_mps: n.velocity_ned_mps.into(),
         altitude_m: n.altitude_m,
-        latitude_deg: reference_latitude_deg
-            + (n.position_ned_m.x / MAP_EARTH_RADIUS_M).to_degrees(),
-        longitude_deg: reference_longitude_deg
-            + (n.position_ned_m.y / (MAP_EARTH_RADIUS_M * lat0.cos())).to_degrees(),
+        latitude_deg,
+        longitude_deg,
         load_factor: r.load_factor_body.into(),
-        elevator_rad: r.detail.controls.elevator_rad,
-        aileron_rad: r.detail.controls.aileron_rad,
-        rudder_rad: r.detail.controls.rudder_rad,
-        flap_rad: r.detail.controls.flap_rad,
-        throttle: r.detail.controls.throttle,
-        thrust_n: r.detail.thrust_n,
-        coefficients,
+        ..StateSample::default()
     }
 }
 
@@ -148,6 +171,10 @@ pub struct McapSink {
     /// Scheduled events (input start and end), latest first; written when the runs reach their
     /// time so the `/events` channel stays in time order.
     scheduled: Vec<(f64, String)>,
+    /// Log `/<run>/gust` (the scenario's wind has gusts, turbulence or an altitude table).
+    gusts: bool,
+    /// The scenario's feedback block names: `/<run>/feedback` is logged when there are any.
+    feedback: Vec<String>,
 }
 
 impl McapSink {
@@ -237,6 +264,8 @@ impl McapSink {
                 s.output.reference_longitude_deg,
             ),
             scheduled,
+            gusts: matches!(s.wind, WindField::Layered(_)),
+            feedback: s.feedback.names.clone(),
         })
     }
 
@@ -269,7 +298,19 @@ impl Sink for McapSink {
         let s = state_sample(r, self.reference.0, self.reference.1);
         self.log
             .log_state(self.runs[run], &s)
-            .map_err(|e| e.to_string())
+            .map_err(|e| e.to_string())?;
+        if self.gusts {
+            self.log
+                .log_gust(self.runs[run], &gust_sample(r))
+                .map_err(|e| e.to_string())?;
+        }
+        if !self.feedback.is_empty() {
+            let values = &r.detail.controller.values[..self.feedback.len()];
+            self.log
+                .log_feedback(self.runs[run], r.time_s, &self.feedback, values)
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
     }
 
     fn end(&mut self, run: usize, time_s: f64, reason: &StopReason) -> Result<(), String> {
@@ -306,14 +347,19 @@ pub struct CsvSink {
 impl CsvSink {
     pub fn create(path: &Path, models: &[PreparedModel]) -> Result<CsvSink, String> {
         let axes = models.first().map_or(ForceAxes::LiftDrag, force_axes);
-        let columns = Output::all();
+        let mut columns = Output::all();
+        let feedback: &[String] = models.first().map_or(&[], |m| &m.feedback.names);
+        columns.extend((0..feedback.len()).map(Output::Feedback));
         let mut tmp = path.as_os_str().to_owned();
         tmp.push(".tmp");
         let tmp = PathBuf::from(tmp);
         let file = std::fs::File::create(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
         let mut out = BufWriter::new(file);
         let header: Vec<String> = std::iter::once("model".to_string())
-            .chain(columns.iter().map(|c| c.name(axes)))
+            .chain(columns.iter().map(|c| match c {
+                Output::Feedback(i) => format!("{FEEDBACK_SIGNAL_PREFIX}{}", feedback[*i]),
+                c => c.name(axes),
+            }))
             .collect();
         writeln!(out, "{}", header.join(",")).map_err(|e| e.to_string())?;
         Ok(CsvSink {
@@ -364,6 +410,18 @@ impl Sink for Series {
     fn sample(&mut self, run: usize, r: &VehicleRecord) -> Result<(), String> {
         self.runs[run].push((r.time_s, self.signals.iter().map(|s| s.value(r)).collect()));
         Ok(())
+    }
+}
+
+/// The `/<run>/gust` sample of a record.
+fn gust_sample(r: &VehicleRecord) -> GustSample {
+    let w = &r.wind;
+    GustSample {
+        time_s: r.time_s,
+        velocity_ned_mps: w.gust_velocity_ned_mps.into(),
+        rate_ned_mps2: w.gust_time_rate_ned_mps2.into(),
+        rotation_body_rps: (r.navigation.omega_body_wrt_earth_rps - r.omega_air_body_rps).into(),
+        wind_ned_mps: w.velocity_ned_mps.into(),
     }
 }
 

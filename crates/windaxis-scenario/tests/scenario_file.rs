@@ -695,7 +695,7 @@ fn wind_from_a_direction_blows_towards_the_opposite_one() {
             .wind
         {
             WindField::Steady { velocity_ned_mps } => velocity_ned_mps,
-            WindField::Calm => panic!("calm"),
+            other => panic!("not a steady wind: {other:?}"),
         }
     };
     assert_eq!(
