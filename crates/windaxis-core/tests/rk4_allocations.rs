@@ -100,7 +100,6 @@ fn rk4_step_does_not_allocate() {
     assert!(x.iter().all(|v| v.is_finite()));
 }
 
-
 #[test]
 fn rk4_step_with_a_block_diagram_does_not_allocate() {
     let mass = MassProperties::new(

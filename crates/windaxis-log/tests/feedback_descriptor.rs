@@ -10,7 +10,11 @@ use windaxis_log::feedback::{FEEDBACK_DESCRIPTOR, FEEDBACK_SCHEMA_NAME, Feedback
 
 #[test]
 fn checked_in_descriptor_is_what_the_proto_compiles_to() {
-    descriptor_check::check_checked_in_descriptor("feedback", FEEDBACK_DESCRIPTOR, "feedback_descriptor");
+    descriptor_check::check_checked_in_descriptor(
+        "feedback",
+        FEEDBACK_DESCRIPTOR,
+        "feedback_descriptor",
+    );
 }
 
 #[test]

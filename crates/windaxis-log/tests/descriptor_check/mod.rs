@@ -34,8 +34,7 @@ pub fn check_checked_in_descriptor(name: &str, embedded: &[u8], test: &str) {
     let a = prost_types::FileDescriptorSet::decode(embedded).expect("embedded descriptor");
     let b = prost_types::FileDescriptorSet::decode(compiled.as_slice()).unwrap();
     assert_eq!(
-        a,
-        b,
+        a, b,
         "proto/windaxis_v1_{name}.binpb is stale: run \
          WINDAXIS_BLESS_DESCRIPTOR=1 cargo test -p windaxis-log --test {test}"
     );
