@@ -96,6 +96,23 @@ fn write_table(table: &Table, path: &Path) -> Result<(), Failure> {
         .map_err(|e| Failure::input(format!("{}: {e}", path.display())))
 }
 
+/// `windaxis validate` of a DAVE-ML vehicle scenario: files loaded and wired, trim solved.
+pub fn validate(path: &Path) -> Result<(), Failure> {
+    let s = load(path)?;
+    let case = prepare_case(&s).map_err(Failure::input)?;
+    println!(
+        "{}: valid — DAVE-ML vehicle of {} file(s), {} s, {} reference(s)",
+        s.path.display(),
+        s.vehicle_files.len(),
+        s.simulation.duration_s,
+        s.check.references.len()
+    );
+    if let Some(t) = &case.trim {
+        println!("  {}", trim_text(t));
+    }
+    Ok(())
+}
+
 /// `windaxis run` of a DAVE-ML vehicle scenario: MCAP and (if asked) the NESC CSV.
 pub fn run(path: &Path, mcap: Option<PathBuf>, csv: Option<PathBuf>) -> Result<(), Failure> {
     let s = load(path)?;

@@ -72,6 +72,7 @@ pub(crate) fn scenario_target(s: &Scenario) -> Option<TrimTarget> {
 }
 
 fn analyse(path: &Path, choice: ModelChoice, args: &ConditionArgs) -> Result<Analysis, Failure> {
+    crate::scenario_cmd::reject_daveml(path)?;
     let (vehicle, base) = if is_scenario(path) {
         let s = crate::scenario_cmd::load(path)?;
         (vehicle_from_scenario(&s, choice)?, scenario_target(&s))

@@ -121,6 +121,7 @@ fn scenario_of_aircraft(path: &Path, v: f64, h: f64) -> Result<Scenario, Failure
 /// its trim at the reference condition, as `modes` does), or one standing for the aircraft file;
 /// then the command-line condition, set through the same field paths.
 pub fn base_scenario(path: &Path, args: &ConditionArgs) -> Result<Scenario, Failure> {
+    crate::scenario_cmd::reject_daveml(path)?;
     let mut s = if is_scenario(path) {
         crate::scenario_cmd::load(path)?
     } else {

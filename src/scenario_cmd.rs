@@ -27,7 +27,24 @@ pub(crate) fn interrupt_flag() -> Arc<AtomicBool> {
 }
 
 pub fn load(path: &Path) -> Result<Scenario, Failure> {
+    reject_daveml(path)?;
     windaxis_scenario::load_scenario(path).map_err(|e| Failure::input(e.to_string()))
+}
+
+fn is_daveml(path: &Path) -> bool {
+    std::fs::read_to_string(path).is_ok_and(|t| is_daveml_scenario(&t))
+}
+
+/// Commands that need an aircraft file refuse a DAVE-ML vehicle scenario with the commands
+/// that take it, instead of a parse error about its `[vehicle]` table.
+pub fn reject_daveml(path: &Path) -> Result<(), Failure> {
+    if is_daveml(path) {
+        return Err(Failure::input(format!(
+            "{}: a DAVE-ML vehicle scenario (it has [vehicle]): `windaxis check-case`, `run` and `validate` take it; `compare`, `modes` and `sweep` need an aircraft scenario (docs/scenario-format.md)",
+            path.display()
+        )));
+    }
+    Ok(())
 }
 
 fn prepared(s: &Scenario) -> Result<Vec<PreparedModel>, Failure> {
@@ -188,7 +205,7 @@ fn failed(ends: &[RunEnd]) -> Option<Failure> {
 }
 
 pub fn run(path: &Path, mcap: Option<PathBuf>, csv: Option<PathBuf>) -> Result<(), Failure> {
-    if std::fs::read_to_string(path).is_ok_and(|t| is_daveml_scenario(&t)) {
+    if is_daveml(path) {
         return crate::check_case_cmd::run(path, mcap, csv);
     }
     let s = load(path)?;
@@ -203,6 +220,9 @@ pub fn run(path: &Path, mcap: Option<PathBuf>, csv: Option<PathBuf>) -> Result<(
 }
 
 pub fn validate(path: &Path) -> Result<(), Failure> {
+    if is_daveml(path) {
+        return crate::check_case_cmd::validate(path);
+    }
     let s = load(path)?;
     let models = prepared(&s)?;
     println!(

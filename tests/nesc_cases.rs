@@ -284,3 +284,45 @@ fn bad_daveml_scenarios_are_input_errors_naming_line_and_field() {
         "earth.radius_ft",
     );
 }
+
+/// `validate` loads, wires and trims a DAVE-ML scenario; commands that need an aircraft file
+/// refuse it with the commands that take it (exit 2).
+#[test]
+fn validate_takes_daveml_scenarios_and_compare_refuses_them() {
+    let Some(dir) = nesc_dir() else { return };
+    let scenario = "scenarios/nesc/atmos_11_trim_check_subsonic_f16.toml";
+    let out = windaxis()
+        .current_dir(root())
+        .env("WINDAXIS_NESC_DIR", &dir)
+        .args(["validate", scenario])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("valid — DAVE-ML vehicle of 3 file(s)"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("alpha = pitch - flight path = 2.6389"),
+        "{stdout}"
+    );
+    for command in ["compare", "modes", "sweep"] {
+        let out = windaxis()
+            .current_dir(root())
+            .env("WINDAXIS_NESC_DIR", &dir)
+            .args([command, scenario])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{command}: {stderr}");
+        assert!(
+            stderr.contains("a DAVE-ML vehicle scenario"),
+            "{command}: {stderr}"
+        );
+    }
+}
