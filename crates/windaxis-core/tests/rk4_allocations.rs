@@ -14,7 +14,7 @@ use windaxis_core::feedback::{Block, BlockDiagram, BlockKind, Controlled, Input,
 use windaxis_core::integrate::rk4_step;
 use windaxis_core::mass::{InertiaComponents, MassProperties};
 use windaxis_core::simple_loads::LinearDamping;
-use windaxis_core::state::RigidBodyState;
+use windaxis_core::state::{RigidBodyState, StateVector};
 use windaxis_core::vehicle::{AircraftDynamics, ConstantControls, Environment};
 use windaxis_core::wind::WindField;
 
@@ -49,8 +49,7 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-#[test]
-fn rk4_step_does_not_allocate() {
+fn damping() -> LinearDamping {
     let mass = MassProperties::new(
         1000.0,
         InertiaComponents {
@@ -62,57 +61,63 @@ fn rk4_step_does_not_allocate() {
         },
     )
     .unwrap();
-    let d = AircraftDynamics::new(
-        Environment {
-            earth: FlatEarth::default(),
-            atmosphere: UsStandard1976,
-            wind: WindField::Steady {
-                velocity_ned_mps: Vector3::new(3.0, -2.0, 0.0),
-            },
+    LinearDamping {
+        mass,
+        thrust_n: 2000.0,
+        velocity_damping_per_s: 0.05,
+        rate_damping_per_s: 1.0,
+    }
+}
+
+fn environment() -> Environment<FlatEarth, UsStandard1976> {
+    Environment {
+        earth: FlatEarth::default(),
+        atmosphere: UsStandard1976,
+        wind: WindField::Steady {
+            velocity_ned_mps: Vector3::new(3.0, -2.0, 0.0),
         },
-        LinearDamping {
-            mass,
-            thrust_n: 2000.0,
-            velocity_damping_per_s: 0.05,
-            rate_damping_per_s: 1.0,
-        },
-        ConstantControls(()),
-    );
-    let mut x = RigidBodyState {
+    }
+}
+
+fn initial_state<const N: usize>() -> StateVector<N> {
+    RigidBodyState {
         position_m: Vector3::new(0.0, 0.0, -1500.0),
         velocity_mps: Vector3::new(50.0, 1.0, 2.0),
         attitude: *UnitQuaternion::from_euler_angles(0.1, 0.05, 1.0).quaternion(),
         angular_rate_rps: Vector3::new(0.1, -0.05, 0.2),
     }
-    .to_vector::<13>();
-    let mut record = Dynamics::<13>::new_record(&d);
-    let mut scratch = Dynamics::<13>::new_record(&d);
-    // The counter itself works: one deliberate allocation is seen.
+    .to_vector::<N>()
+}
+
+/// 2 000 RK4 steps from `x` with no heap allocation (the counter itself is checked first:
+/// one deliberate allocation is seen); returns the final state.
+fn steps_without_allocating<D: Dynamics<N>, const N: usize>(
+    d: &D,
+    mut x: StateVector<N>,
+) -> StateVector<N> {
+    let mut record = d.new_record();
+    let mut scratch = d.new_record();
     let probe_before = allocations();
     drop(std::hint::black_box(Vec::<u8>::with_capacity(16)));
     assert_eq!(allocations() - probe_before, 1);
     let before = allocations();
     for i in 0..2_000u64 {
-        x = rk4_step(&d, i as f64 * 0.01, 0.01, &x, &mut record, &mut scratch).unwrap();
+        x = rk4_step(d, i as f64 * 0.01, 0.01, &x, &mut record, &mut scratch).unwrap();
     }
     let after = allocations();
     assert_eq!(after - before, 0, "heap allocations during 2 000 RK4 steps");
     assert!(x.iter().all(|v| v.is_finite()));
+    x
+}
+
+#[test]
+fn rk4_step_does_not_allocate() {
+    let d = AircraftDynamics::new(environment(), damping(), ConstantControls(()));
+    steps_without_allocating(&d, initial_state::<13>());
 }
 
 #[test]
 fn rk4_step_with_a_block_diagram_does_not_allocate() {
-    let mass = MassProperties::new(
-        1000.0,
-        InertiaComponents {
-            ixx_kg_m2: 1000.0,
-            iyy_kg_m2: 2000.0,
-            izz_kg_m2: 2800.0,
-            ixz_kg_m2: 50.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
     let one = |input: Input| vec![(input, 1.0)];
     let law = BlockDiagram::compile(&[
         Block {
@@ -163,44 +168,11 @@ fn rk4_step_with_a_block_diagram_does_not_allocate() {
         },
     ])
     .unwrap();
-    let loads = LinearDamping {
-        mass,
-        thrust_n: 2000.0,
-        velocity_damping_per_s: 0.05,
-        rate_damping_per_s: 1.0,
-    };
+    let loads = damping();
     // The damping model has no controls: the law's command goes nowhere, but every block runs.
     let vehicle = Controlled::new(loads, law, 0, |_: &mut (), _, _| {}, &[false]).unwrap();
-    let d = AircraftDynamics::new(
-        Environment {
-            earth: FlatEarth::default(),
-            atmosphere: UsStandard1976,
-            wind: WindField::Steady {
-                velocity_ned_mps: Vector3::new(3.0, -2.0, 0.0),
-            },
-        },
-        vehicle,
-        ConstantControls(()),
-    );
-    let mut x = RigidBodyState {
-        position_m: Vector3::new(0.0, 0.0, -1500.0),
-        velocity_mps: Vector3::new(50.0, 1.0, 2.0),
-        attitude: *UnitQuaternion::from_euler_angles(0.1, 0.05, 1.0).quaternion(),
-        angular_rate_rps: Vector3::new(0.1, -0.05, 0.2),
-    }
-    .to_vector::<17>();
-    let mut record = Dynamics::<17>::new_record(&d);
-    let mut scratch = Dynamics::<17>::new_record(&d);
-    let probe_before = allocations();
-    drop(std::hint::black_box(Vec::<u8>::with_capacity(16)));
-    assert_eq!(allocations() - probe_before, 1);
-    let before = allocations();
-    for i in 0..2_000u64 {
-        x = rk4_step(&d, i as f64 * 0.01, 0.01, &x, &mut record, &mut scratch).unwrap();
-    }
-    let after = allocations();
-    assert_eq!(after - before, 0, "heap allocations during 2 000 RK4 steps");
-    assert!(x.iter().all(|v| v.is_finite()));
+    let d = AircraftDynamics::new(environment(), vehicle, ConstantControls(()));
+    let x = steps_without_allocating(&d, initial_state::<17>());
     // The law's states moved (the integrator of φ is not at zero), so every block ran.
     assert!(x[15] != 0.0, "integrator state {}", x[15]);
 }

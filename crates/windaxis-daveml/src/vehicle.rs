@@ -23,7 +23,7 @@
 //! outputs of the files evaluated once at load, with the constants applied.
 
 use nalgebra::Vector3;
-use windaxis_core::attitude::euler_from_matrix;
+use windaxis_core::attitude::{EulerAngles, euler_from_matrix};
 use windaxis_core::error::{MassError, ModelError};
 use windaxis_core::mass::{InertiaComponents, MassProperties};
 use windaxis_core::vehicle::{
@@ -92,10 +92,10 @@ impl SimSignal {
             .map(|(s, _, _)| *s)
     }
 
+    /// The signal's value; `euler` holds this evaluation's Euler angles when a feed reads them.
     #[inline]
-    fn value(self, f: &FlightCondition<'_>) -> f64 {
+    fn value(self, f: &FlightCondition<'_>, euler: &EulerAngles) -> f64 {
         let a = f.air;
-        let euler = || euler_from_matrix(&f.navigation.body_from_ned.transpose());
         match self {
             SimSignal::TrueAirspeed => a.airspeed_mps,
             SimSignal::AngleOfAttack => a.alpha_rad,
@@ -113,9 +113,9 @@ impl SimSignal {
             SimSignal::EquivalentAirspeed => {
                 a.airspeed_mps * (a.density_kg_m3 / SEA_LEVEL_DENSITY_KG_M3).sqrt()
             }
-            SimSignal::EulerRoll => euler().roll_rad,
-            SimSignal::EulerPitch => euler().pitch_rad,
-            SimSignal::EulerYaw => euler().yaw_rad,
+            SimSignal::EulerRoll => euler.roll_rad,
+            SimSignal::EulerPitch => euler.pitch_rad,
+            SimSignal::EulerYaw => euler.yaw_rad,
             SimSignal::Latitude => f.navigation.latitude_rad,
             SimSignal::Longitude => f.navigation.longitude_rad,
             SimSignal::LateralDeviation => f.extra_states[LATERAL_DEVIATION_STATE],
@@ -246,6 +246,8 @@ struct ForceTaps {
 pub struct DavemlVehicle {
     models: Vec<Model>,
     feeds: Vec<Feed>,
+    /// Whether a feed reads Euler angles (computed once per evaluation then).
+    reads_euler: bool,
     driven: Vec<Driven>,
     course_rad: f64,
     taps: ForceTaps,
@@ -457,9 +459,18 @@ impl DavemlVehicle {
                 base: (!fed).then(|| initial[model].get(slot)),
             });
         }
+        let reads_euler = feeds.iter().any(|f| {
+            matches!(
+                f.source,
+                Source::Simulator(
+                    SimSignal::EulerRoll | SimSignal::EulerPitch | SimSignal::EulerYaw
+                )
+            )
+        });
         Ok(DavemlVehicle {
             models,
             feeds,
+            reads_euler,
             driven,
             course_rad: spec.course_rad,
             taps,
@@ -525,12 +536,18 @@ impl DavemlVehicle {
         inputs: &DrivenInputs,
         ws: &mut [Workspace],
     ) -> Result<(), ModelError> {
+        // Once per evaluation, however many files read the angles.
+        let euler = if self.reads_euler {
+            euler_from_matrix(&flight.navigation.body_from_ned.transpose())
+        } else {
+            EulerAngles::default()
+        };
         let mut feed = 0;
         for (k, model) in self.models.iter().enumerate() {
             while feed < self.feeds.len() && self.feeds[feed].model == k {
                 let f = &self.feeds[feed];
                 let si = match f.source {
-                    Source::Simulator(signal) => signal.value(flight),
+                    Source::Simulator(signal) => signal.value(flight, &euler),
                     Source::Output(tap) => tap.read(ws),
                 };
                 ws[k].set(f.slot, si * f.to_raw_scale + f.to_raw_offset);

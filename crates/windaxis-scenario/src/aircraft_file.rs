@@ -137,9 +137,8 @@ impl AircraftSpec {
 
 /// Reads and validates an aircraft file. Errors name `path` as the file.
 pub fn load_aircraft(path: &Path) -> Result<AircraftSpec, FileError> {
+    let text = crate::error::read_text(path)?;
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| FileError::unpositioned(&file, "", format!("cannot read the file: {e}")))?;
     parse_aircraft(&text, &file)
 }
 

@@ -150,10 +150,7 @@ pub fn is_daveml_scenario(text: &str) -> bool {
 }
 
 pub fn load_daveml_scenario(path: &Path) -> Result<DavemlScenario, FileError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| FileError::unpositioned(&file, "", format!("cannot read the file: {e}")))?;
-    parse_daveml_scenario(&text, path)
+    parse_daveml_scenario(&crate::error::read_text(path)?, path)
 }
 
 pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, FileError> {

@@ -4,6 +4,7 @@
 
 use std::fmt;
 use std::ops::Range;
+use std::path::Path;
 
 use nalgebra::Vector3;
 use toml::Spanned;
@@ -49,6 +50,17 @@ impl FileError {
 }
 
 /// 1-based line and column (in characters) of byte offset `offset` of `text`.
+/// The text of a file, or a FileError naming it.
+pub(crate) fn read_text(path: &Path) -> Result<String, FileError> {
+    std::fs::read_to_string(path).map_err(|e| {
+        FileError::unpositioned(
+            &path.display().to_string(),
+            "",
+            format!("cannot read the file: {e}"),
+        )
+    })
+}
+
 pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let mut offset = offset.min(text.len());
     while !text.is_char_boundary(offset) {

@@ -57,10 +57,7 @@ pub const MAX_TRIM_BANK_DEG: f64 = 80.0;
 /// Reads and validates a scenario file and the aircraft file it names. Errors name `path` (or
 /// the aircraft file, for problems inside it).
 pub fn load_scenario(path: &Path) -> Result<Scenario, FileError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| FileError::unpositioned(&file, "", format!("cannot read the file: {e}")))?;
-    parse_scenario(&text, path)
+    parse_scenario(&crate::error::read_text(path)?, path)
 }
 
 /// Parses and validates the text of a scenario file. `path` is the file's name in errors, and

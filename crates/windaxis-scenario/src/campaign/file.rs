@@ -62,9 +62,8 @@ pub struct SweepFile {
 
 /// Reads and checks a sweep file against the scenario.
 pub fn load(path: &Path, s: &Scenario) -> Result<SweepFile, FileError> {
+    let text = crate::error::read_text(path)?;
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| FileError::unpositioned(&file, "", format!("cannot read the file: {e}")))?;
     parse(&text, &file, s)
 }
 
