@@ -125,7 +125,8 @@ pub trait LoadModel: Send + Sync {
         _loads: &Loads,
         _controls: &Self::Controls,
         _detail: &mut Self::Detail,
-    ) {
+    ) -> Result<(), ModelError> {
+        Ok(())
     }
 
     /// Derivatives of the extra states (slots 13…), given the final flight condition.
@@ -424,7 +425,7 @@ where
             extra_states: &x.as_slice()[EXTRA.min(N)..],
         };
         self.load_model
-            .finish_detail(&flight, loads, held, &mut record.detail);
+            .finish_detail(&flight, loads, held, &mut record.detail)?;
         if N > EXTRA {
             self.load_model.extra_state_derivatives(
                 &flight,

@@ -33,7 +33,7 @@ fn evaluate(d: &BlockDiagram, u: f64, states: &[f64]) -> ControllerOutput {
         load_factor_body: Vector3::zeros(),
     };
     let mut out = ControllerOutput::default();
-    d.evaluate(&source, states, &mut out);
+    Controller::<()>::evaluate(d, &source, &(), states, &mut (), &mut out).unwrap();
     out
 }
 

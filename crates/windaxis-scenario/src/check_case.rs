@@ -18,7 +18,7 @@ use windaxis_core::state::{RigidBodyState, StateVector};
 use windaxis_core::vehicle::{AircraftDynamics, ControlSchedule, Environment};
 use windaxis_daveml::Model;
 use windaxis_daveml::vehicle::{
-    DavemlVehicle, DrivenInputs, EXTRA_STATES, VehicleDetail, VehicleSpec,
+    DavemlDetail, DavemlVehicle, DrivenInputs, EXTRA_STATES, VehicleSpec,
 };
 use windaxis_log::StateSample;
 
@@ -38,7 +38,7 @@ pub type CaseDynamics = AircraftDynamics<Earth, UsStandard1976, DavemlVehicle, D
 pub const CASE_STATES: usize = 13 + EXTRA_STATES;
 
 /// A record of a DAVE-ML vehicle run.
-pub type CaseRecord = Record<VehicleDetail>;
+pub type CaseRecord = Record<DavemlDetail>;
 
 const POUND_FORCE_N: f64 = SLUG_KG * FOOT_M;
 const NMI_M: f64 = 1852.0;
@@ -66,7 +66,7 @@ impl ControlSchedule<DrivenInputs> for DrivenSchedule {
     #[inline]
     fn controls(&self, t_s: f64) -> DrivenInputs {
         let mut v = DrivenInputs::default();
-        for (slot, s) in v.0.iter_mut().zip(&self.signals) {
+        for (slot, s) in v.signals.iter_mut().zip(&self.signals) {
             *slot = s.value(t_s);
         }
         v

@@ -282,7 +282,7 @@ pub fn trim_case(d: &mut CaseDynamics, t: &TrimCondition) -> Result<TrimResult, 
             (
                 name.clone(),
                 d.load_model.constant((m, s)),
-                d.load_model.models()[m].variables()[s].units.clone(),
+                d.load_model.variable((m, s)).units.clone(),
             )
         })
         .collect();

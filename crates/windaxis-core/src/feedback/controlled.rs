@@ -1,11 +1,14 @@
-//! The controller seam: a [`Controller`] reads signals and its own states and returns commands
-//! per control channel, values to log and its state derivatives; [`Controlled`] wraps a load
-//! model so that every evaluation adds those commands to the pilot's.
+//! The controller seam: a [`Controller`] reads signals, the pilot's held inputs and its own
+//! states and returns commands per control channel, values to log and its state derivatives;
+//! [`Controlled`] wraps a load model so that every evaluation adds those commands to the
+//! pilot's. Scenario block diagrams ([`crate::feedback::BlockDiagram`]) and DAVE-ML control laws
+//! (windaxis-daveml) are both controllers on this seam.
 //!
 //! Timing within one evaluation (see [`crate::vehicle`]): the law is evaluated provisionally
-//! before the α̇/β̇ solve (the loads need the commands of channels without actuators), then
-//! again at the solved condition ([`LoadModel::finish_detail`]): that evaluation is logged and
-//! feeds the actuator commands and the law's own state derivatives. A channel whose command
+//! before the α̇/β̇ solve (the loads need the commands of channels without actuators), then,
+//! if it reads a derivative-dependent signal, again at the solved condition
+//! ([`LoadModel::finish_detail`]): that evaluation is logged and feeds the actuator commands and
+//! the law's own state derivatives. A channel whose command
 //! depends on a derivative-dependent signal without a state in between (a lag, integrator or
 //! rate limit of the law, or the channel's actuator) would close an algebraic loop with the
 //! α̇/β̇ solve; [`Controlled::new`] refuses it, so the provisional commands of the channels the
@@ -48,8 +51,11 @@ impl Default for ControllerOutput {
     }
 }
 
-/// A control law in the loop.
-pub trait Controller: Send + Sync {
+/// A control law in the loop of a load model whose held inputs are `C`.
+pub trait Controller<C>: Send + Sync {
+    /// Working memory of one evaluation, kept in the record (a DAVE-ML law's workspaces; `()`
+    /// for a block diagram), so that evaluating needs no allocation and no interior mutability.
+    type Scratch: Clone + Default + Send;
     /// Number of states (≤ [`MAX_STATES`]).
     fn state_count(&self) -> usize;
     /// The channel indices the law drives, each once.
@@ -62,8 +68,21 @@ pub trait Controller: Send + Sync {
     fn reads_air_angles(&self) -> bool {
         true
     }
-    /// Evaluates the law at `source` with states `states`. Must not allocate.
-    fn evaluate(&self, source: &SignalSource<'_>, states: &[f64], out: &mut ControllerOutput);
+    /// Whether any signal read depends on the current derivatives. A law that reads none is
+    /// evaluated once per evaluation (its provisional output is already final).
+    fn reads_derivative_signals(&self) -> bool {
+        true
+    }
+    /// Evaluates the law at `source` with the pilot's held inputs `pilot` and states `states`.
+    /// Must not allocate once `scratch` has been used.
+    fn evaluate(
+        &self,
+        source: &SignalSource<'_>,
+        pilot: &C,
+        states: &[f64],
+        scratch: &mut Self::Scratch,
+        out: &mut ControllerOutput,
+    ) -> Result<(), ModelError>;
 }
 
 /// Why a law cannot be wrapped around a load model.
@@ -79,22 +98,24 @@ pub enum FeedbackError {
     TooManyStates(usize),
 }
 
-/// The wrapper's record detail: the inner model's, and the law's output at the solved
-/// condition. Dereferences to the inner detail, so readers of the aircraft detail are unchanged.
+/// The wrapper's record detail: the inner model's, the law's output at the solved condition
+/// and the law's scratch. Dereferences to the inner detail, so readers of the inner model's
+/// detail are unchanged.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ControlledDetail<D> {
+pub struct ControlledDetail<D, S = ()> {
     pub inner: D,
     pub controller: ControllerOutput,
+    pub scratch: S,
 }
 
-impl<D> Deref for ControlledDetail<D> {
+impl<D, S> Deref for ControlledDetail<D, S> {
     type Target = D;
     fn deref(&self) -> &D {
         &self.inner
     }
 }
 
-impl<D> DerefMut for ControlledDetail<D> {
+impl<D, S> DerefMut for ControlledDetail<D, S> {
     fn deref_mut(&mut self) -> &mut D {
         &mut self.inner
     }
@@ -113,7 +134,7 @@ pub struct Controlled<L: LoadModel, K> {
     add: ChannelAdder<L::Controls>,
 }
 
-impl<L: LoadModel, K: Controller> Controlled<L, K> {
+impl<L: LoadModel, K: Controller<L::Controls>> Controlled<L, K> {
     /// Wraps `inner`. `actuated[c]` says whether channel `c` of the inner model goes through
     /// an actuator (its position is a state, so a command there never reaches the loads in
     /// the same evaluation); its length is the number of channels.
@@ -167,9 +188,9 @@ impl<L: LoadModel, K: Controller> Controlled<L, K> {
     }
 }
 
-impl<L: LoadModel, K: Controller> LoadModel for Controlled<L, K> {
+impl<L: LoadModel, K: Controller<L::Controls>> LoadModel for Controlled<L, K> {
     type Controls = L::Controls;
-    type Detail = ControlledDetail<L::Detail>;
+    type Detail = ControlledDetail<L::Detail, K::Scratch>;
 
     fn mass(&self) -> &MassProperties {
         self.inner.mass()
@@ -196,8 +217,13 @@ impl<L: LoadModel, K: Controller> LoadModel for Controlled<L, K> {
             flight,
             load_factor_body: Vector3::zeros(),
         };
-        self.controller
-            .evaluate(&source, self.states(flight), &mut detail.controller);
+        self.controller.evaluate(
+            &source,
+            pilot,
+            self.states(flight),
+            &mut detail.scratch,
+            &mut detail.controller,
+        )?;
         let commands = self.commanded(pilot, &detail.controller);
         self.inner.loads(flight, &commands, &mut detail.inner)
     }
@@ -214,17 +240,24 @@ impl<L: LoadModel, K: Controller> LoadModel for Controlled<L, K> {
         loads: &Loads,
         pilot: &L::Controls,
         detail: &mut Self::Detail,
-    ) {
-        let source = SignalSource {
-            flight,
-            load_factor_body: loads.force_body_n
-                / (self.inner.mass().mass_kg() * STANDARD_GRAVITY_MPS2),
-        };
-        self.controller
-            .evaluate(&source, self.states(flight), &mut detail.controller);
+    ) -> Result<(), ModelError> {
+        if self.controller.reads_derivative_signals() {
+            let source = SignalSource {
+                flight,
+                load_factor_body: loads.force_body_n
+                    / (self.inner.mass().mass_kg() * STANDARD_GRAVITY_MPS2),
+            };
+            self.controller.evaluate(
+                &source,
+                pilot,
+                self.states(flight),
+                &mut detail.scratch,
+                &mut detail.controller,
+            )?;
+        }
         let commands = self.commanded(pilot, &detail.controller);
         self.inner
-            .finish_detail(flight, loads, &commands, &mut detail.inner);
+            .finish_detail(flight, loads, &commands, &mut detail.inner)
     }
 
     #[inline]

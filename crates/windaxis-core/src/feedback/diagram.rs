@@ -17,6 +17,7 @@
 //! rest in topological order), resolves every input to a slot index and lists the signals read.
 //! Evaluation is a pass over that flat program: no strings, no allocation.
 
+use crate::error::ModelError;
 use crate::feedback::controlled::{
     Controller, ControllerOutput, MAX_BLOCKS, MAX_CHANNELS, MAX_STATES,
 };
@@ -143,6 +144,7 @@ pub struct BlockDiagram {
     signals: Vec<Signal>,
     needs_euler: bool,
     reads_air_angles: bool,
+    reads_derivative_signals: bool,
     /// (block, state) of the strictly proper blocks: their outputs are their states.
     state_outputs: Vec<(u8, u8)>,
     /// Feedthrough blocks in topological order, then the strictly proper ones (their state
@@ -161,6 +163,22 @@ pub struct BlockDiagram {
 }
 
 impl BlockDiagram {
+    /// Number of states (lags, washouts, integrators, rate limits).
+    pub fn state_count(&self) -> usize {
+        self.state_count
+    }
+
+    /// Whether `channel`'s command depends on a derivative-dependent signal with no state in
+    /// between.
+    pub fn direct_derivative_dependence(&self, channel: usize) -> bool {
+        self.direct.get(channel).copied().unwrap_or(false)
+    }
+
+    /// The channels driven, each once, in block order.
+    pub fn channels(&self) -> &[usize] {
+        &self.channels
+    }
+
     /// Checks and compiles `blocks`. States are numbered in block order.
     pub fn compile(blocks: &[Block]) -> Result<BlockDiagram, DiagramError> {
         let n = blocks.len();
@@ -277,6 +295,7 @@ impl BlockDiagram {
         Ok(BlockDiagram {
             needs_euler: signals.iter().any(|s| s.needs_euler()),
             reads_air_angles: signals.iter().any(|s| s.needs_air_angles()),
+            reads_derivative_signals: signals.iter().any(|s| s.depends_on_derivatives()),
             signals,
             state_outputs,
             program,
@@ -427,28 +446,42 @@ fn topological_order(blocks: &[Block]) -> Result<Vec<usize>, DiagramError> {
 /// Most distinct signals one diagram reads.
 const MAX_SIGNALS: usize = 24;
 
-impl Controller for BlockDiagram {
+/// A diagram reads no pilot input (what it drives is added to them).
+impl<C> Controller<C> for BlockDiagram {
+    type Scratch = ();
+
     fn state_count(&self) -> usize {
-        self.state_count
+        BlockDiagram::state_count(self)
     }
 
     fn channels(&self) -> &[usize] {
-        &self.channels
+        BlockDiagram::channels(self)
     }
 
     fn direct_derivative_dependence(&self, channel: usize) -> bool {
-        self.direct.get(channel).copied().unwrap_or(false)
+        BlockDiagram::direct_derivative_dependence(self, channel)
     }
 
     fn reads_air_angles(&self) -> bool {
         self.reads_air_angles
     }
 
+    fn reads_derivative_signals(&self) -> bool {
+        self.reads_derivative_signals
+    }
+
     #[inline]
-    fn evaluate(&self, source: &SignalSource<'_>, states: &[f64], out: &mut ControllerOutput) {
+    fn evaluate(
+        &self,
+        source: &SignalSource<'_>,
+        _pilot: &C,
+        states: &[f64],
+        _scratch: &mut (),
+        out: &mut ControllerOutput,
+    ) -> Result<(), ModelError> {
         // A scenario without feedback flies an empty diagram: nothing to do.
         if self.block_count == 0 {
-            return;
+            return Ok(());
         }
         let euler = if self.needs_euler {
             source.euler()
@@ -504,5 +537,6 @@ impl Controller for BlockDiagram {
         for &(channel, block) in &self.drives {
             out.channels[channel] += values[block as usize];
         }
+        Ok(())
     }
 }
