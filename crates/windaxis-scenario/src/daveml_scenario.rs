@@ -20,12 +20,13 @@ use windaxis_daveml::vehicle::Constant;
 
 use crate::daveml_trim::TrimResiduals;
 use crate::error::{At, Context, FileError, Num, NumArray, Str, name_of};
+use crate::input_kinds::{KindKeys, Target, validate_kind};
 use crate::scenario::{OutputSettings, Simulation};
 use crate::scenario_file::{
     OutputRaw, SCENARIO_SCHEMA_VERSION, SimulationRaw, first_given, span_of, validate_output,
     validate_simulation,
 };
-use crate::signals::{Component, Signal};
+use crate::signals::Signal;
 use crate::units::{FOOT_M, KNOT_MPS, RAD_PER_DEG};
 use crate::wind_file::{WindContext, WindRaw, validate_wind};
 use windaxis_core::integrate::fixed::FixedStep;
@@ -221,12 +222,35 @@ struct VehicleRaw {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DrivenRaw {
-    variable: Str,
-    kind: Str,
-    start_s: Num,
-    amplitude: Num,
+    variable: Option<Str>,
+    kind: Option<Str>,
+    start_s: Option<Num>,
+    amplitude: Option<Num>,
     width_s: Option<Num>,
+    unit_s: Option<Num>,
     duration_s: Option<Num>,
+    frequency_hz: Option<Num>,
+    phase_deg: Option<Num>,
+    start_frequency_hz: Option<Num>,
+    end_frequency_hz: Option<Num>,
+    sweep: Option<Str>,
+}
+
+impl DrivenRaw {
+    fn kind_keys(&self) -> KindKeys<'_> {
+        KindKeys {
+            kind: &self.kind,
+            start_s: &self.start_s,
+            width_s: &self.width_s,
+            unit_s: &self.unit_s,
+            duration_s: &self.duration_s,
+            frequency_hz: &self.frequency_hz,
+            phase_deg: &self.phase_deg,
+            start_frequency_hz: &self.start_frequency_hz,
+            end_frequency_hz: &self.end_frequency_hz,
+            sweep: &self.sweep,
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -686,8 +710,6 @@ fn validate_check(
     Ok(spec)
 }
 
-const INPUT_KINDS: [(u8, &str); 4] = [(0, "step"), (1, "pulse"), (2, "doublet"), (3, "ramp")];
-
 fn validate_inputs(
     top: &At<'_>,
     vehicle: &Spanned<VehicleRaw>,
@@ -701,72 +723,26 @@ fn validate_inputs(
     for (i, e) in entries.iter().enumerate() {
         let at = vat.child(&format!("inputs[{i}]"), e.span());
         let r = e.get_ref();
-        let kind = name_of(&INPUT_KINDS, &r.kind, &at, "kind")?;
-        let start_s = at.finite("start_s", &r.start_s)?;
-        if start_s < 0.0 {
-            return Err(at.err(
-                "start_s",
-                r.start_s.span(),
-                format!("must be ≥ 0, got {start_s}"),
+        let Some(variable) = &r.variable else {
+            return Err(at.missing("variable", &[]).with_reason(
+                "missing field `variable` (the S-119 `name` or `file:varID` of a free variable)"
+                    .to_owned(),
             ));
-        }
-        let amplitude = at.finite("amplitude", &r.amplitude)?;
-        let length = |key: &'static str, n: &Option<Num>| -> Result<f64, FileError> {
-            match n {
-                Some(n) => at.positive_num(key, n, key),
-                None => Err(at.missing(key, &[])),
-            }
         };
-        let refuse = |key: &'static str, n: &Option<Num>| -> Result<(), FileError> {
-            match n {
-                Some(n) => Err(at.err(
-                    key,
-                    n.span(),
-                    format!("`{key}` does not belong to kind = \"{}\"", r.kind.get_ref()),
-                )),
-                None => Ok(()),
-            }
+        let variable = variable.get_ref().clone();
+        // In the variable's own units, added to it as is: no conversion.
+        let amplitude = || match &r.amplitude {
+            Some(a) => at.finite("amplitude", a),
+            None => Err(at.missing("amplitude", &[]).with_reason(format!(
+                "missing field `amplitude`: an input on {variable} needs its amplitude"
+            ))),
         };
-        let component = match kind {
-            0 => {
-                refuse("width_s", &r.width_s)?;
-                refuse("duration_s", &r.duration_s)?;
-                Component::Step { start_s, amplitude }
-            }
-            1 | 2 => {
-                refuse("duration_s", &r.duration_s)?;
-                let width_s = length("width_s", &r.width_s)?;
-                if kind == 1 {
-                    Component::Pulse {
-                        start_s,
-                        width_s,
-                        amplitude,
-                    }
-                } else {
-                    Component::Doublet {
-                        start_s,
-                        width_s,
-                        amplitude,
-                    }
-                }
-            }
-            _ => {
-                refuse("width_s", &r.width_s)?;
-                let duration_s = length("duration_s", &r.duration_s)?;
-                Component::Ramp {
-                    start_s,
-                    duration_s,
-                    amplitude,
-                }
-            }
+        let target = Target {
+            key: "variable",
+            name: &variable,
+            amplitude_key: "amplitude",
         };
-        if let Some(grid) = grid {
-            let mut breakpoints = Vec::new();
-            component.breakpoints_s(&mut breakpoints);
-            grid.check_breakpoints(&breakpoints)
-                .map_err(|e| at.err("start_s", r.start_s.span(), e.to_string()))?;
-        }
-        let variable = r.variable.get_ref().clone();
+        let component = validate_kind(&at, &r.kind_keys(), &target, amplitude, grid)?;
         match out.iter_mut().find(|d| d.variable == variable) {
             Some(d) => d.signal.components.push(component),
             None => out.push(DrivenInput {

@@ -23,6 +23,7 @@ pub mod daveml_trim;
 pub mod error;
 pub mod feedback_file;
 pub mod field_path;
+mod input_kinds;
 pub mod nesc;
 pub mod outputs;
 pub use windaxis_core::rng;

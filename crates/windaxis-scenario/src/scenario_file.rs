@@ -23,9 +23,9 @@ use windaxis_core::wind::WindField;
 
 use crate::aircraft_file::{TERM_KEYS, force_axes_name, parse_aircraft};
 use crate::error::{
-    At, Context, FileError, Num, NumArray, Str, join, key_span, line_column, name_of,
-    spelling_list, suggestions,
+    At, Context, FileError, Num, NumArray, Str, join, key_span, name_of, spelling_list, suggestions,
 };
+use crate::input_kinds::{KindKeys, Target, validate_kind};
 use crate::outputs::Output;
 use crate::scenario::{
     Analysis, ChannelInputs, DEFAULT_START_TIME_UNIX_NS, Fit, Initial, Integrator, ModelChoice,
@@ -302,7 +302,7 @@ impl ScenarioRaw {
 }
 
 /// An optional finite number × `factor` (e.g. degrees to rad), `default` when absent.
-fn optional(
+pub(crate) fn optional(
     at: &At<'_>,
     key: &'static str,
     n: &Option<Num>,
@@ -315,30 +315,9 @@ fn optional(
     }
 }
 
-fn non_negative(at: &At<'_>, key: &'static str, n: &Num, what: &str) -> Result<f64, FileError> {
-    let v = at.finite(key, n)?;
-    if v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(at.err(
-            key,
-            n.span(),
-            format!("{what} must not be negative, got {v}"),
-        ))
-    }
-}
-
-/// `a`, `b`, `c` (backticked, comma-separated).
-fn backticked(keys: &[&str]) -> String {
-    keys.iter()
-        .map(|k| format!("`{k}`"))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
 /// A number for messages: rounded to 9 decimals, shortest decimal (`1.01`, not
 /// `1.0100000000000002`; `-30`, not `-29.999999999999996`).
-fn rounded(x: f64) -> String {
+pub(crate) fn rounded(x: f64) -> String {
     let r = (x * 1e9).round() / 1e9;
     format!("{}", if r.is_finite() { r } else { x })
 }
@@ -989,123 +968,20 @@ const CHANNELS: [(Channel, &str); 5] = [
     (Channel::Throttle, "throttle"),
 ];
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
-    Step,
-    Pulse,
-    Doublet,
-    ThreeTwoOneOne,
-    Ramp,
-    Sine,
-    Chirp,
-}
-
-/// An input kind: its name, required and optional keys (besides `channel`, `kind` and the
-/// amplitude), and the key whose value sets the breakpoints after the start.
-#[derive(Debug, Clone, Copy)]
-struct KindSpec {
-    kind: Kind,
-    name: &'static str,
-    required: &'static [&'static str],
-    optional: &'static [&'static str],
-    size_key: &'static str,
-}
-
-const fn spec(
-    kind: Kind,
-    name: &'static str,
-    required: &'static [&'static str],
-    optional: &'static [&'static str],
-    size_key: &'static str,
-) -> KindSpec {
-    KindSpec {
-        kind,
-        name,
-        required,
-        optional,
-        size_key,
-    }
-}
-
-const KINDS: [KindSpec; 7] = [
-    spec(Kind::Step, "step", &["start_s"], &[], "start_s"),
-    spec(
-        Kind::Pulse,
-        "pulse",
-        &["start_s", "width_s"],
-        &[],
-        "width_s",
-    ),
-    spec(
-        Kind::Doublet,
-        "doublet",
-        &["start_s", "width_s"],
-        &[],
-        "width_s",
-    ),
-    spec(
-        Kind::ThreeTwoOneOne,
-        "3-2-1-1",
-        &["start_s", "unit_s"],
-        &[],
-        "unit_s",
-    ),
-    spec(
-        Kind::Ramp,
-        "ramp",
-        &["start_s", "duration_s"],
-        &[],
-        "duration_s",
-    ),
-    spec(
-        Kind::Sine,
-        "sine",
-        &["start_s", "frequency_hz"],
-        &["duration_s", "phase_deg"],
-        "duration_s",
-    ),
-    spec(
-        Kind::Chirp,
-        "chirp",
-        &[
-            "start_s",
-            "duration_s",
-            "start_frequency_hz",
-            "end_frequency_hz",
-        ],
-        &["sweep"],
-        "duration_s",
-    ),
-];
-
 impl InputRaw {
-    fn number(&self, key: &str) -> Option<&Num> {
-        match key {
-            "start_s" => self.start_s.as_ref(),
-            "width_s" => self.width_s.as_ref(),
-            "unit_s" => self.unit_s.as_ref(),
-            "duration_s" => self.duration_s.as_ref(),
-            "frequency_hz" => self.frequency_hz.as_ref(),
-            "phase_deg" => self.phase_deg.as_ref(),
-            "start_frequency_hz" => self.start_frequency_hz.as_ref(),
-            "end_frequency_hz" => self.end_frequency_hz.as_ref(),
-            _ => None,
+    fn kind_keys(&self) -> KindKeys<'_> {
+        KindKeys {
+            kind: &self.kind,
+            start_s: &self.start_s,
+            width_s: &self.width_s,
+            unit_s: &self.unit_s,
+            duration_s: &self.duration_s,
+            frequency_hz: &self.frequency_hz,
+            phase_deg: &self.phase_deg,
+            start_frequency_hz: &self.start_frequency_hz,
+            end_frequency_hz: &self.end_frequency_hz,
+            sweep: &self.sweep,
         }
-    }
-
-    /// The kind-specific keys given, with their spans.
-    fn kind_keys(&self) -> [(&'static str, Option<Range<usize>>); 9] {
-        [
-            ("start_s", span_of(&self.start_s)),
-            ("width_s", span_of(&self.width_s)),
-            ("unit_s", span_of(&self.unit_s)),
-            ("duration_s", span_of(&self.duration_s)),
-            ("frequency_hz", span_of(&self.frequency_hz)),
-            ("phase_deg", span_of(&self.phase_deg)),
-            ("start_frequency_hz", span_of(&self.start_frequency_hz)),
-            ("end_frequency_hz", span_of(&self.end_frequency_hz)),
-            ("sweep", span_of(&self.sweep)),
-        ]
     }
 }
 
@@ -1139,7 +1015,6 @@ fn validate_input(
     grid: Option<&FixedStep>,
 ) -> Result<(Channel, Component), FileError> {
     let channel_names: Vec<String> = CHANNELS.iter().map(|(_, n)| format!("\"{n}\"")).collect();
-    let kind_names: Vec<String> = KINDS.iter().map(|k| format!("\"{}\"", k.name)).collect();
     let channel = match &r.channel {
         Some(c) => name_of(&CHANNELS, c, at, "channel")?,
         None => {
@@ -1149,185 +1024,61 @@ fn validate_input(
             )));
         }
     };
-    let channel_name = CHANNELS.iter().find(|c| c.0 == channel).map_or("", |c| c.1);
-    let KindSpec {
-        kind,
-        name: kind_name,
-        required,
-        optional: optional_keys,
-        size_key,
-    } = match &r.kind {
-        Some(k) => {
-            let names: [(usize, &str); KINDS.len()] = std::array::from_fn(|i| (i, KINDS[i].name));
-            KINDS[name_of(&names, k, at, "kind")?]
-        }
-        None => {
-            return Err(at.missing("kind", &[]).with_reason(format!(
-                "missing field `kind` (one of {})",
-                kind_names.join(", ")
-            )));
-        }
+    let target = Target {
+        key: "channel",
+        name: channel_name(channel),
+        amplitude_key: amplitude_key(channel),
     };
-    let amplitude_key = if channel == Channel::Throttle {
+    let component = validate_kind(
+        at,
+        &r.kind_keys(),
+        &target,
+        || channel_amplitude(at, r, channel),
+        grid,
+    )?;
+    Ok((channel, component))
+}
+
+fn channel_name(channel: Channel) -> &'static str {
+    CHANNELS.iter().find(|c| c.0 == channel).map_or("", |c| c.1)
+}
+
+fn amplitude_key(channel: Channel) -> &'static str {
+    if channel == Channel::Throttle {
         "amplitude"
     } else {
         "amplitude_deg"
-    };
-    let own: Vec<&str> = required
-        .iter()
-        .chain(optional_keys)
-        .copied()
-        .chain([amplitude_key])
-        .collect();
-    // Keys of other kinds, in file order.
-    let foreign: Vec<(&'static str, Option<Range<usize>>)> = r
-        .kind_keys()
-        .into_iter()
-        .filter(|(k, _)| !own.contains(k))
-        .collect();
-    if let Some((key, span)) = first_given(&foreign) {
-        return Err(at.err(
-            key,
-            span,
-            format!(
-                "`{key}` does not belong to kind = \"{kind_name}\" (its keys: `channel`, `kind`, {})",
-                backticked(&own)
-            ),
-        ));
     }
-    // The amplitude's unit follows the channel.
-    let amplitude = match (channel, &r.amplitude_deg, &r.amplitude) {
-        (Channel::Throttle, Some(d), _) => {
-            return Err(at.err(
-                "amplitude_deg",
-                d.span(),
-                "a throttle input takes `amplitude` (a fraction of full throttle), not `amplitude_deg`",
-            ));
-        }
-        (_, _, Some(a)) if channel != Channel::Throttle => {
-            return Err(at.err(
-                "amplitude",
-                a.span(),
-                format!("a {channel_name} input takes `amplitude_deg` (degrees); `amplitude` (a fraction) is for the throttle"),
-            ));
-        }
-        (Channel::Throttle, None, Some(a)) => at.finite("amplitude", a)?,
+}
+
+/// The amplitude in SI: its unit follows the channel.
+fn channel_amplitude(at: &At<'_>, r: &InputRaw, channel: Channel) -> Result<f64, FileError> {
+    let channel_name = channel_name(channel);
+    match (channel, &r.amplitude_deg, &r.amplitude) {
+        (Channel::Throttle, Some(d), _) => Err(at.err(
+            "amplitude_deg",
+            d.span(),
+            "a throttle input takes `amplitude` (a fraction of full throttle), not `amplitude_deg`",
+        )),
+        (_, _, Some(a)) if channel != Channel::Throttle => Err(at.err(
+            "amplitude",
+            a.span(),
+            format!("a {channel_name} input takes `amplitude_deg` (degrees); `amplitude` (a fraction) is for the throttle"),
+        )),
+        (Channel::Throttle, None, Some(a)) => at.finite("amplitude", a),
         (_, Some(d), None) => at.scaled(
             "amplitude_deg",
             d.span(),
             at.finite("amplitude_deg", d)?,
             RAD_PER_DEG,
-        )?,
+        ),
         _ => {
-            return Err(at.missing(amplitude_key, &[]).with_reason(format!(
-                "missing field `{amplitude_key}`: a {channel_name} input needs its amplitude"
-            )));
-        }
-    };
-    for key in required {
-        if r.number(key).is_none() {
-            let needed: Vec<&str> = required.iter().copied().chain([amplitude_key]).collect();
-            return Err(at.missing(key, &[]).with_reason(format!(
-                "missing field `{key}`: kind = \"{kind_name}\" needs {}",
-                backticked(&needed)
-            )));
+            let key = amplitude_key(channel);
+            Err(at.missing(key, &[]).with_reason(format!(
+                "missing field `{key}`: a {channel_name} input needs its amplitude"
+            )))
         }
     }
-    let get = |key: &'static str| r.number(key).ok_or_else(|| at.missing(key, &[]));
-    let positive = |key: &'static str, what: &str| at.positive_num(key, get(key)?, what);
-    let start_s = non_negative(at, "start_s", get("start_s")?, "the start time")?;
-    let component = match kind {
-        Kind::Step => Component::Step { start_s, amplitude },
-        Kind::Pulse => Component::Pulse {
-            start_s,
-            width_s: positive("width_s", "the pulse width")?,
-            amplitude,
-        },
-        Kind::Doublet => Component::Doublet {
-            start_s,
-            width_s: positive("width_s", "the half width")?,
-            amplitude,
-        },
-        Kind::ThreeTwoOneOne => Component::ThreeTwoOneOne {
-            start_s,
-            unit_s: positive("unit_s", "the unit")?,
-            amplitude,
-        },
-        Kind::Ramp => Component::Ramp {
-            start_s,
-            duration_s: positive("duration_s", "the rise time")?,
-            amplitude,
-        },
-        Kind::Sine => Component::Sine {
-            start_s,
-            duration_s: r
-                .duration_s
-                .as_ref()
-                .map(|n| at.positive_num("duration_s", n, "the duration"))
-                .transpose()?,
-            amplitude,
-            frequency_hz: positive("frequency_hz", "the frequency")?,
-            phase_rad: optional(at, "phase_deg", &r.phase_deg, RAD_PER_DEG, 0.0)?,
-        },
-        Kind::Chirp => {
-            let logarithmic = match &r.sweep {
-                Some(s) => name_of(&[(false, "linear"), (true, "logarithmic")], s, at, "sweep")?,
-                None => false,
-            };
-            let mut frequencies = [0.0; 2];
-            for (f, key) in frequencies
-                .iter_mut()
-                .zip(["start_frequency_hz", "end_frequency_hz"])
-            {
-                *f = if logarithmic {
-                    at.positive_num(key, get(key)?, "a logarithmic sweep's frequency")?
-                } else {
-                    non_negative(at, key, get(key)?, "the frequency")?
-                };
-            }
-            Component::Chirp {
-                start_s,
-                duration_s: positive("duration_s", "the sweep length")?,
-                amplitude,
-                start_frequency_hz: frequencies[0],
-                end_frequency_hz: frequencies[1],
-                logarithmic,
-            }
-        }
-    };
-    if let Some(grid) = grid {
-        let mut breakpoints = Vec::new();
-        component.breakpoints_s(&mut breakpoints);
-        if let Err(GridError::BreakpointOffGrid {
-            time_s,
-            step_s,
-            nearest_below_s,
-            nearest_above_s,
-        }) = grid.check_breakpoints(&breakpoints)
-        {
-            // Blame the start if it is off the grid, else the key that sets the later edges.
-            let key = if grid.check_breakpoints(&[start_s]).is_err() {
-                "start_s"
-            } else {
-                size_key
-            };
-            let span = r.number(key).map_or(at.span.clone(), |n| n.span());
-            let (line, _) = line_column(at.ctx.text, at.span.start);
-            return Err(at.err(
-                key,
-                span,
-                format!(
-                    "the {kind_name} on {channel_name} of {} (line {line}) switches at t = {} s, which is not on the {} s step grid of integrator = \"rk4\"; nearest valid times are {} s and {} s",
-                    at.path,
-                    rounded(time_s),
-                    rounded(step_s),
-                    rounded(nearest_below_s),
-                    rounded(nearest_above_s)
-                ),
-            ));
-        }
-    }
-    Ok((channel, component))
 }
 
 // --- [controls] -------------------------------------------------------------------------------
