@@ -1,5 +1,5 @@
-//! One evaluation of the NESC F-16 DAVE-ML models at a typical cruise point, and the cost of
-//! loading (parse + compile) F16_aero.dml.
+//! One evaluation of the NESC F-16 DAVE-ML models at a typical cruise point (and of the aero
+//! model with its inputs moving), and the cost of loading (parse + compile) F16_aero.dml.
 //!
 //! Run: `cargo bench -p windaxis-daveml --bench daveml`. Reads the models from
 //! `$WINDAXIS_NESC_DIR` or `../shared/nesc` (skips with a message when absent).
@@ -63,6 +63,46 @@ fn f16_aero_evaluate(bencher: Bencher) {
     }
     m.evaluate(&mut ws).unwrap();
     bencher.bench_local(|| m.evaluate(black_box(&mut ws)));
+}
+
+/// The same model with α, β and the elevator moving every evaluation (a 64-point cycle over
+/// α −5…30° that crosses breakpoints in both directions, like a manoeuvre sampled at the RK4
+/// stages): the remembered table intervals are sometimes wrong, unlike at the fixed point above.
+#[divan::bench(sample_count = 1000)]
+fn f16_aero_evaluate_moving(bencher: Bencher) {
+    let m = load("F16_aero.dml");
+    let mut ws = m.workspace();
+    for (name, v) in [
+        ("trueAirspeed", 565.7),
+        ("bodyAngularRate_Roll", 0.01),
+        ("bodyAngularRate_Pitch", 0.005),
+        ("bodyAngularRate_Yaw", -0.01),
+        ("aileronDeflection", 0.5),
+        ("rudderDeflection", -0.3),
+    ] {
+        set(&m, &mut ws, name, v);
+    }
+    let slot = |name: &str| m.slot_by_name(name).unwrap_or_else(|| panic!("no {name}"));
+    let (alpha, beta, el) = (
+        slot("angleOfAttack"),
+        slot("angleOfSideslip"),
+        slot("elevatorDeflection"),
+    );
+    let points: Vec<[f64; 3]> = (0..64)
+        .map(|k| {
+            let s = (f64::from(k) * std::f64::consts::TAU / 64.0).sin();
+            [12.5 + 17.5 * s, 3.0 * s, -1.9 + 8.0 * s]
+        })
+        .collect();
+    let mut k = 0;
+    bencher.bench_local(|| {
+        let [a, b, e] = points[k % points.len()];
+        k += 1;
+        ws.set(alpha, a);
+        ws.set(beta, b);
+        ws.set(el, e);
+        m.evaluate(black_box(&mut ws))
+    });
 }
 
 #[divan::bench(sample_count = 1000)]

@@ -3,15 +3,20 @@
 use std::collections::HashMap;
 
 use crate::error::{DavemlError, IdKind, Location};
-use crate::eval::{Op, Step, StepKind};
-use crate::expr::{BinOp, Expr, fold, for_each_var};
+use crate::eval::{Ins, Reg};
+use crate::expr::{BinOp, Expr, UnOp, fold, for_each_var};
 use crate::interp::{
-    GridDim, GriddedFn, MAX_GRID_DIMS, MAX_UNGRIDDED_DIMS, ScatterDim, UngriddedFn,
+    GridDim, GriddedFn, Locator, MAX_GRID_DIMS, MAX_UNGRIDDED_DIMS, ScatterDim, UngriddedFn,
 };
 use crate::parse::{
     BpSource, Extrapolate, Interpolate, RawFile, RawFunction, RawIndep, RawSignal, TableSource,
 };
 use crate::{CheckCase, CheckSignal, Model, VariableInfo};
+
+enum FnKind {
+    Gridded(usize),
+    Ungridded(usize),
+}
 
 enum Definer {
     Free,
@@ -159,6 +164,8 @@ pub(crate) fn compile(file: &str, raw: RawFile) -> Result<Model, DavemlError> {
         });
     }
 
+    let mut locators = Locators::default();
+    let mut tables = Vec::new();
     let mut gridded_fns = Vec::new();
     let mut ungridded_fns = Vec::new();
     let mut fn_kinds = Vec::with_capacity(functions.len());
@@ -224,9 +231,17 @@ pub(crate) fn compile(file: &str, raw: RawFile) -> Result<Model, DavemlError> {
         }
         let kind = match &f.table {
             TableSource::Gridded(t) => {
-                let g = build_gridded(f, &in_slots, &gridded[*t], &bps, &bp_by_id)?;
+                let g = build_gridded(
+                    &mut locators,
+                    &mut tables,
+                    f,
+                    &in_slots,
+                    &gridded[*t],
+                    &bps,
+                    &bp_by_id,
+                )?;
                 gridded_fns.push(g);
-                StepKind::Gridded(gridded_fns.len() - 1)
+                FnKind::Gridded(gridded_fns.len() - 1)
             }
             TableSource::GriddedRef { gt_id, at } => {
                 let t = *gt_by_id.get(gt_id.as_str()).ok_or_else(|| {
@@ -238,13 +253,21 @@ pub(crate) fn compile(file: &str, raw: RawFile) -> Result<Model, DavemlError> {
                         target: gt_id.clone(),
                     }
                 })?;
-                let g = build_gridded(f, &in_slots, &gridded[t], &bps, &bp_by_id)?;
+                let g = build_gridded(
+                    &mut locators,
+                    &mut tables,
+                    f,
+                    &in_slots,
+                    &gridded[t],
+                    &bps,
+                    &bp_by_id,
+                )?;
                 gridded_fns.push(g);
-                StepKind::Gridded(gridded_fns.len() - 1)
+                FnKind::Gridded(gridded_fns.len() - 1)
             }
             TableSource::Ungridded(t) => {
                 ungridded_fns.push(build_ungridded(f, &in_slots, &ungridded[*t])?);
-                StepKind::Ungridded(ungridded_fns.len() - 1)
+                FnKind::Ungridded(ungridded_fns.len() - 1)
             }
             TableSource::UngriddedRef { ut_id, at } => {
                 let t = *ut_by_id.get(ut_id.as_str()).ok_or_else(|| {
@@ -257,7 +280,7 @@ pub(crate) fn compile(file: &str, raw: RawFile) -> Result<Model, DavemlError> {
                     }
                 })?;
                 ungridded_fns.push(build_ungridded(f, &in_slots, &ungridded[t])?);
-                StepKind::Ungridded(ungridded_fns.len() - 1)
+                FnKind::Ungridded(ungridded_fns.len() - 1)
             }
         };
         fn_kinds.push(kind);
@@ -268,49 +291,76 @@ pub(crate) fn compile(file: &str, raw: RawFile) -> Result<Model, DavemlError> {
     let order = topo_order(file, &deps, &info)?;
 
     // ---- code -------------------------------------------------------------------------------
-    let mut cg = Codegen {
-        ops: Vec::new(),
-        depth: 0,
-        max_depth: 0,
-        by_id: &by_id,
-    };
-    let mut steps = Vec::new();
+    let mut cg = Codegen::new(n, &by_id);
+    let mut located = vec![false; locators.list.len()];
     for &i in &order {
         let (lo, hi) = limits[i];
-        let kind = match &definers[i] {
+        let limited = lo != f64::NEG_INFINITY || hi != f64::INFINITY;
+        let mark = cg.depth;
+        // A limited variable is computed into a temporary, then clamped into its slot.
+        let target = match &definers[i] {
             Definer::Free => {
-                if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
-                    continue;
+                // An input: only its limits, if any, are applied.
+                if limited {
+                    let (lo, hi) = (cg.constant(lo), cg.constant(hi));
+                    let d = i as Reg;
+                    cg.push(Ins::Clamp { d, src: d, lo, hi });
                 }
-                StepKind::Limit
+                continue;
             }
-            Definer::Func(fi) => fn_kinds[*fi],
-            Definer::Calc(e) => match e {
-                Expr::Const(c) => StepKind::Const(*c),
-                Expr::Var { id, .. } => StepKind::Copy(by_id.get(id).copied().unwrap_or(i)),
-                e => {
-                    let start = cg.ops.len();
-                    cg.depth = 0;
-                    cg.emit(e);
-                    StepKind::Expr {
-                        start,
-                        end: cg.ops.len(),
+            Definer::Func(fi) => {
+                let d = cg.var_target(i, limited);
+                match fn_kinds[*fi] {
+                    FnKind::Gridded(f) => {
+                        // Each shared locator runs once, before the first table that uses it:
+                        // every table depends on its inputs, so they are final by then.
+                        let g = &gridded_fns[f];
+                        for dim in &g.dims {
+                            if !located[dim.loc] {
+                                located[dim.loc] = true;
+                                cg.push(Ins::Locate { l: dim.loc as u32 });
+                            }
+                        }
+                        cg.push(match g.dims.as_slice() {
+                            [a] => Ins::Grid1 {
+                                d,
+                                l: a.loc as u32,
+                                at: g.start as u32,
+                            },
+                            [a, b] if a.bp_len > 1 && b.bp_len > 1 => Ins::Grid2 {
+                                d,
+                                l0: a.loc as u32,
+                                l1: b.loc as u32,
+                                at: g.start as u32,
+                                stride: a.stride as u32,
+                            },
+                            _ => Ins::Gridded { d, f: f as u32 },
+                        });
                     }
+                    FnKind::Ungridded(f) => cg.push(Ins::Ungridded { d, f: f as u32 }),
                 }
-            },
+                d
+            }
+            Definer::Calc(e) => {
+                let d = cg.var_target(i, limited);
+                cg.var = i as Reg;
+                cg.emit(e, d);
+                d
+            }
         };
-        if !matches!(definers[i], Definer::Free) {
-            info[i].is_computed = true;
+        info[i].is_computed = true;
+        if limited {
+            let (lo, hi) = (cg.constant(lo), cg.constant(hi));
+            cg.push(Ins::Clamp {
+                d: i as Reg,
+                src: target,
+                lo,
+                hi,
+            });
         }
-        steps.push(Step {
-            slot: i,
-            kind,
-            lo,
-            hi,
-        });
+        cg.depth = mark;
     }
-
-    let Codegen { ops, max_depth, .. } = cg;
+    let program = cg.finish();
 
     // ---- check data ---------------------------------------------------------------------------
     let resolve = |s: RawSignal| -> CheckSignal {
@@ -345,9 +395,10 @@ pub(crate) fn compile(file: &str, raw: RawFile) -> Result<Model, DavemlError> {
         by_id,
         by_name,
         initial,
-        steps,
-        ops,
-        stack_depth: max_depth.max(1),
+        program,
+        locators: locators.list,
+        tables,
+        bps: locators.bps,
         gridded: gridded_fns,
         ungridded: ungridded_fns,
         checks,
@@ -395,6 +446,8 @@ fn limits_of(r: &RawIndep) -> (f64, f64) {
 }
 
 fn build_gridded(
+    locators: &mut Locators,
+    tables: &mut Vec<f64>,
     f: &RawFunction,
     in_slots: &[usize],
     table: &crate::parse::RawGridded,
@@ -474,24 +527,64 @@ fn build_gridded(
         stride /= len.max(1);
         let (lo, hi) = limits_of(r);
         let discrete = r.interpolate != Interpolate::Linear;
+        let loc = locators.intern(
+            &pool[start..start + len],
+            Locator {
+                slot: in_slots[k],
+                bp_start: 0,
+                bp_len: len,
+                lo,
+                hi,
+                extrap_lo: !discrete
+                    && matches!(r.extrapolate, Extrapolate::Min | Extrapolate::Both),
+                extrap_hi: !discrete
+                    && matches!(r.extrapolate, Extrapolate::Max | Extrapolate::Both),
+                mode: r.interpolate,
+            },
+        );
         dims.push(GridDim {
-            slot: in_slots[k],
-            bp_start: start,
+            loc,
             bp_len: len,
             stride,
-            lo,
-            hi,
-            extrap_lo: !discrete && matches!(r.extrapolate, Extrapolate::Min | Extrapolate::Both),
-            extrap_hi: !discrete && matches!(r.extrapolate, Extrapolate::Max | Extrapolate::Both),
-            mode: r.interpolate,
         });
         start += len;
     }
-    Ok(GriddedFn {
-        dims,
-        bps: pool,
-        data: table.data.clone(),
-    })
+    let start = tables.len();
+    tables.extend_from_slice(&table.data);
+    Ok(GriddedFn { dims, start })
+}
+
+/// The model's locators and their breakpoint pool; equal (breakpoints, input, limits, modes)
+/// combinations are stored once.
+#[derive(Default)]
+struct Locators {
+    list: Vec<Locator>,
+    bps: Vec<f64>,
+    by_key: HashMap<LocatorKey, usize>,
+}
+
+/// Breakpoint bits, input slot, limit bits, extrapolation below/above, interpolation mode.
+type LocatorKey = (Vec<u64>, usize, u64, u64, bool, bool, Interpolate);
+
+impl Locators {
+    /// Index of the locator `l` over the breakpoints `bp` (`l.bp_start` is filled in).
+    fn intern(&mut self, bp: &[f64], mut l: Locator) -> usize {
+        let key = (
+            bp.iter().map(|b| b.to_bits()).collect(),
+            l.slot,
+            l.lo.to_bits(),
+            l.hi.to_bits(),
+            l.extrap_lo,
+            l.extrap_hi,
+            l.mode,
+        );
+        *self.by_key.entry(key).or_insert_with(|| {
+            l.bp_start = self.bps.len();
+            self.bps.extend_from_slice(bp);
+            self.list.push(l);
+            self.list.len() - 1
+        })
+    }
 }
 
 fn build_ungridded(
@@ -631,105 +724,334 @@ fn topo_order(
     Ok(order)
 }
 
+/// Three-address code generation. Temporaries are allocated like a stack (`depth`) above the
+/// variables and constants; their final numbering is known only once all constants are, so
+/// they are numbered from `TEMP` here and renumbered in `finish`.
 struct Codegen<'a> {
-    ops: Vec<Op>,
-    depth: usize,
-    max_depth: usize,
+    ins: Vec<Ins>,
+    vars: usize,
+    consts: Vec<f64>,
+    const_by_bits: HashMap<u64, Reg>,
+    depth: u32,
+    max_depth: u32,
     by_id: &'a HashMap<String, usize>,
+    /// The variable being computed (named by a piecewise that finds no branch).
+    var: Reg,
 }
 
-impl Codegen<'_> {
-    fn push(&mut self, op: Op) {
-        self.ops.push(op);
+/// Temporary registers are numbered from here until `finish`.
+const TEMP: Reg = 1 << 31;
+
+impl<'a> Codegen<'a> {
+    fn new(vars: usize, by_id: &'a HashMap<String, usize>) -> Self {
+        Codegen {
+            ins: Vec::new(),
+            vars,
+            consts: Vec::new(),
+            const_by_bits: HashMap::new(),
+            depth: 0,
+            max_depth: 0,
+            by_id,
+            var: 0,
+        }
     }
 
-    fn grow(&mut self) {
+    fn push(&mut self, i: Ins) {
+        self.ins.push(i);
+    }
+
+    fn temp(&mut self) -> Reg {
+        let t = TEMP + self.depth;
         self.depth += 1;
         self.max_depth = self.max_depth.max(self.depth);
+        t
     }
 
-    fn slot(&self, id: &str) -> u32 {
+    /// Where variable `i`'s value is computed: its slot, or for a limited variable a temporary
+    /// that a `Clamp` then copies, limited, into the slot.
+    fn var_target(&mut self, i: usize, limited: bool) -> Reg {
+        if limited { self.temp() } else { i as Reg }
+    }
+
+    fn constant(&mut self, c: f64) -> Reg {
+        let next = TEMP - 1 - self.consts.len() as Reg;
+        let r = *self.const_by_bits.entry(c.to_bits()).or_insert(next);
+        if r == next {
+            self.consts.push(c);
+        }
+        r
+    }
+
+    fn slot(&self, id: &str) -> Reg {
         // Every reference was resolved before code generation.
-        self.by_id.get(id).map_or(0, |&s| s as u32)
+        self.by_id.get(id).map_or(0, |&s| s as Reg)
     }
 
-    fn emit(&mut self, e: &Expr) {
+    /// The register holding `e`: a variable's slot or a constant directly, otherwise a new
+    /// temporary computed here.
+    fn operand(&mut self, e: &Expr) -> Reg {
         match e {
-            Expr::Const(c) => {
-                self.push(Op::Const(*c));
-                self.grow();
-            }
-            Expr::Var { id, .. } => {
-                let s = self.slot(id);
-                self.push(Op::Load(s));
-                self.grow();
-            }
-            Expr::Un(op, a) => {
-                self.emit(a);
-                self.push(Op::Un(*op));
-            }
-            Expr::Bin(op, a, b) => {
-                self.emit(a);
-                match b.as_ref() {
-                    Expr::Const(c) => self.push(match op {
-                        BinOp::Add => Op::AddConst(*c),
-                        BinOp::Sub => Op::SubConst(*c),
-                        BinOp::Mul => Op::MulConst(*c),
-                        BinOp::Div => Op::DivConst(*c),
-                        op => Op::BinConst(*op, *c),
-                    }),
-                    Expr::Var { id, .. } => {
-                        let s = self.slot(id);
-                        self.push(match op {
-                            BinOp::Add => Op::AddLoad(s),
-                            BinOp::Sub => Op::SubLoad(s),
-                            BinOp::Mul => Op::MulLoad(s),
-                            BinOp::Div => Op::DivLoad(s),
-                            op => Op::BinLoad(*op, s),
-                        });
-                    }
-                    b => {
-                        self.emit(b);
-                        self.push(match op {
-                            BinOp::Add => Op::Add,
-                            BinOp::Sub => Op::Sub,
-                            BinOp::Mul => Op::Mul,
-                            BinOp::Div => Op::Div,
-                            op => Op::Bin(*op),
-                        });
-                        self.depth -= 1;
-                    }
-                }
-            }
-            Expr::Piecewise { pieces, otherwise } => {
-                let d0 = self.depth;
-                let mut to_end = Vec::with_capacity(pieces.len());
-                for (value, cond) in pieces {
-                    self.emit(cond);
-                    let jf = self.ops.len();
-                    self.push(Op::JumpIfFalse(0));
-                    self.depth -= 1;
-                    self.emit(value);
-                    to_end.push(self.ops.len());
-                    self.push(Op::Jump(0));
-                    let next = self.ops.len() as u32;
-                    self.ops[jf] = Op::JumpIfFalse(next);
-                    self.depth = d0;
-                }
-                match otherwise {
-                    Some(o) => self.emit(o),
-                    None => {
-                        self.push(Op::NoBranch);
-                        self.grow();
-                    }
-                }
-                let end = self.ops.len() as u32;
-                for j in to_end {
-                    self.ops[j] = Op::Jump(end);
-                }
-                self.depth = d0 + 1;
-                self.max_depth = self.max_depth.max(self.depth);
+            Expr::Const(c) => self.constant(*c),
+            Expr::Var { id, .. } => self.slot(id),
+            e => {
+                let t = self.temp();
+                self.emit(e, t);
+                t
             }
         }
     }
+
+    /// Compute `e` into register `d`.
+    fn emit(&mut self, e: &Expr, d: Reg) {
+        let mark = self.depth;
+        match e {
+            Expr::Const(_) | Expr::Var { .. } => {
+                let a = self.operand(e);
+                self.push(Ins::Move { d, a });
+            }
+            Expr::Un(UnOp::Neg, a) => {
+                let a = self.operand(a);
+                self.push(Ins::Neg { d, a });
+            }
+            Expr::Un(op, a) => {
+                let a = self.operand(a);
+                self.push(Ins::Un { op: *op, d, a });
+            }
+            Expr::Bin(op, l, r) => {
+                // c + a·b as one instruction; addition commutes exactly, so the product may be
+                // either operand.
+                let product = match op {
+                    BinOp::Add => as_mul(r)
+                        .map(|m| (l, m))
+                        .or_else(|| as_mul(l).map(|m| (r, m))),
+                    _ => None,
+                };
+                if let Some((c, (ma, mb))) = product {
+                    let c = self.operand(c);
+                    let a = self.operand(ma);
+                    let b = self.operand(mb);
+                    self.push(Ins::MulAdd { d, c, a, b });
+                } else {
+                    let a = self.operand(l);
+                    let b = self.operand(r);
+                    self.push(match op {
+                        BinOp::Add => Ins::Add { d, a, b },
+                        BinOp::Sub => Ins::Sub { d, a, b },
+                        BinOp::Mul => Ins::Mul { d, a, b },
+                        BinOp::Div => Ins::Div { d, a, b },
+                        op => Ins::Bin { op: *op, d, a, b },
+                    });
+                }
+            }
+            Expr::Piecewise { pieces, otherwise } => {
+                if let ([(value, cond)], Some(other)) = (pieces.as_slice(), otherwise)
+                    && let Expr::Bin(cmp, x, y) = cond
+                    && is_comparison(*cmp)
+                    && is_plain(value)
+                    && is_plain(other)
+                {
+                    let x = self.operand(x);
+                    let y = self.operand(y);
+                    let a = self.operand(value);
+                    let b = self.operand(other);
+                    self.push(Ins::Select {
+                        cmp: *cmp,
+                        d,
+                        x,
+                        y,
+                        a,
+                        b,
+                    });
+                } else {
+                    self.emit_piecewise(pieces, otherwise.as_deref(), d);
+                }
+            }
+        }
+        self.depth = mark;
+    }
+
+    fn emit_piecewise(&mut self, pieces: &[(Expr, Expr)], otherwise: Option<&Expr>, d: Reg) {
+        let mut to_end = Vec::with_capacity(pieces.len());
+        for (value, cond) in pieces {
+            let mark = self.depth;
+            // The jump past this piece; its target is known once the value is emitted.
+            let skip = match cond {
+                Expr::Bin(cmp, x, y) if is_comparison(*cmp) => {
+                    let (x, y) = (self.operand(x), self.operand(y));
+                    Ins::JumpUnless {
+                        cmp: *cmp,
+                        x,
+                        y,
+                        t: 0,
+                    }
+                }
+                c => Ins::JumpIfZero {
+                    c: self.operand(c),
+                    t: 0,
+                },
+            };
+            let jump = self.ins.len();
+            self.push(skip);
+            self.depth = mark;
+            self.emit(value, d);
+            to_end.push(self.ins.len());
+            self.push(Ins::Jump { t: 0 });
+            self.ins[jump] = retarget(skip, self.ins.len() as u32);
+        }
+        match otherwise {
+            Some(o) => self.emit(o, d),
+            None => self.push(Ins::NoBranch { var: self.var }),
+        }
+        let end = self.ins.len() as u32;
+        for j in to_end {
+            self.ins[j] = Ins::Jump { t: end };
+        }
+    }
+
+    /// Number the registers `[variables | constants | temporaries]`; returns the program.
+    fn finish(self) -> Compiled {
+        let k = self.consts.len() as Reg;
+        let vars = self.vars as Reg;
+        let map = |r: Reg| -> Reg {
+            if r >= TEMP {
+                vars + k + (r - TEMP)
+            } else if r >= TEMP - k {
+                vars + (TEMP - 1 - r)
+            } else {
+                r
+            }
+        };
+        let ins = self
+            .ins
+            .into_iter()
+            .map(|i| match i {
+                Ins::Move { d, a } => Ins::Move {
+                    d: map(d),
+                    a: map(a),
+                },
+                Ins::Add { d, a, b } => Ins::Add {
+                    d: map(d),
+                    a: map(a),
+                    b: map(b),
+                },
+                Ins::Sub { d, a, b } => Ins::Sub {
+                    d: map(d),
+                    a: map(a),
+                    b: map(b),
+                },
+                Ins::Mul { d, a, b } => Ins::Mul {
+                    d: map(d),
+                    a: map(a),
+                    b: map(b),
+                },
+                Ins::Div { d, a, b } => Ins::Div {
+                    d: map(d),
+                    a: map(a),
+                    b: map(b),
+                },
+                Ins::MulAdd { d, c, a, b } => Ins::MulAdd {
+                    d: map(d),
+                    c: map(c),
+                    a: map(a),
+                    b: map(b),
+                },
+                Ins::Neg { d, a } => Ins::Neg {
+                    d: map(d),
+                    a: map(a),
+                },
+                Ins::Un { op, d, a } => Ins::Un {
+                    op,
+                    d: map(d),
+                    a: map(a),
+                },
+                Ins::Bin { op, d, a, b } => Ins::Bin {
+                    op,
+                    d: map(d),
+                    a: map(a),
+                    b: map(b),
+                },
+                Ins::Select { cmp, d, x, y, a, b } => Ins::Select {
+                    cmp,
+                    d: map(d),
+                    x: map(x),
+                    y: map(y),
+                    a: map(a),
+                    b: map(b),
+                },
+                Ins::JumpUnless { cmp, x, y, t } => Ins::JumpUnless {
+                    cmp,
+                    x: map(x),
+                    y: map(y),
+                    t,
+                },
+                Ins::JumpIfZero { c, t } => Ins::JumpIfZero { c: map(c), t },
+                Ins::Gridded { d, f } => Ins::Gridded { d: map(d), f },
+                Ins::Grid1 { d, l, at } => Ins::Grid1 { d: map(d), l, at },
+                Ins::Grid2 {
+                    d,
+                    l0,
+                    l1,
+                    at,
+                    stride,
+                } => Ins::Grid2 {
+                    d: map(d),
+                    l0,
+                    l1,
+                    at,
+                    stride,
+                },
+                Ins::Ungridded { d, f } => Ins::Ungridded { d: map(d), f },
+                Ins::Clamp { d, src, lo, hi } => Ins::Clamp {
+                    d: map(d),
+                    src: map(src),
+                    lo: map(lo),
+                    hi: map(hi),
+                },
+                i @ (Ins::Jump { .. } | Ins::NoBranch { .. } | Ins::Locate { .. }) => i,
+            })
+            .collect();
+        Compiled {
+            ins,
+            consts: self.consts,
+            temps: self.max_depth as usize,
+        }
+    }
+}
+
+/// The generated program: instructions, the constants (registers after the variables) and the
+/// number of temporaries (after the constants).
+#[derive(Debug, Clone)]
+pub(crate) struct Compiled {
+    pub ins: Vec<Ins>,
+    pub consts: Vec<f64>,
+    pub temps: usize,
+}
+
+/// A conditional jump `j` with its target set to `t`.
+fn retarget(j: Ins, t: u32) -> Ins {
+    match j {
+        Ins::JumpUnless { cmp, x, y, .. } => Ins::JumpUnless { cmp, x, y, t },
+        Ins::JumpIfZero { c, .. } => Ins::JumpIfZero { c, t },
+        other => other,
+    }
+}
+
+/// The operands of a product.
+fn as_mul(e: &Expr) -> Option<(&Expr, &Expr)> {
+    match e {
+        Expr::Bin(BinOp::Mul, a, b) => Some((a, b)),
+        _ => None,
+    }
+}
+
+fn is_comparison(op: BinOp) -> bool {
+    matches!(
+        op,
+        BinOp::Eq | BinOp::Neq | BinOp::Gt | BinOp::Geq | BinOp::Lt | BinOp::Leq
+    )
+}
+
+/// A constant or a variable: free to evaluate, cannot fail.
+fn is_plain(e: &Expr) -> bool {
+    matches!(e, Expr::Const(_) | Expr::Var { .. })
 }

@@ -8,16 +8,25 @@ pub(crate) const MAX_GRID_DIMS: usize = 16;
 /// Most dimensions of an ungridded table (an (N+1)² linear system is solved per look-up).
 pub(crate) const MAX_UNGRIDDED_DIMS: usize = 8;
 
-/// One independent variable of a gridded function.
-#[derive(Debug, Clone)]
-pub(crate) struct GridDim {
+/// Where one input falls in one breakpoint set: the interval index and the fraction (in [0, 1]
+/// inside the table, outside it when extrapolating). Kept in the workspace between evaluations:
+/// the index is where the next search starts.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct Located {
+    pub i: usize,
+    pub t: f64,
+}
+
+/// One (breakpoint set, input, input limits, extrapolation, interpolation mode) combination.
+/// Tables that share all of these (DAVE-ML `breakpointDef` reuse: most F-16 tables are over the
+/// same α breakpoints) share one locator, so the search runs once per evaluation, not per table.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Locator {
     /// Slot of the independent variable.
     pub slot: usize,
-    /// Range of this dimension's breakpoints in `GriddedFn::bps`.
+    /// Range of the breakpoints in the model's breakpoint pool.
     pub bp_start: usize,
     pub bp_len: usize,
-    /// Stride of this dimension in the data (row-major, last breakpoint fastest).
-    pub stride: usize,
     /// Input limits from the independentVarRef `min`/`max` attributes (±∞ when absent).
     pub lo: f64,
     pub hi: f64,
@@ -28,52 +37,62 @@ pub(crate) struct GridDim {
     pub mode: Interpolate,
 }
 
-#[derive(Debug, Clone)]
-pub(crate) struct GriddedFn {
-    pub dims: Vec<GridDim>,
-    pub bps: Vec<f64>,
-    pub data: Vec<f64>,
+/// Largest i with bp[i] <= x, kept in [0, n-2] (n >= 2): the reference search.
+#[inline]
+pub(crate) fn search(bp: &[f64], x: f64) -> usize {
+    let n = bp.len();
+    // For short tables a linear scan beats a binary search.
+    if n <= 16 {
+        let mut i = 0;
+        while i + 2 < n && bp[i + 1] <= x {
+            i += 1;
+        }
+        i
+    } else {
+        bp.partition_point(|&b| b <= x).saturating_sub(1).min(n - 2)
+    }
 }
 
-impl GriddedFn {
-    /// Interval index and fraction for one dimension. The fraction is in [0, 1] inside the
-    /// table, outside it when extrapolating.
+/// `search(bp, x)`, trying the interval `hint` first: when it brackets x (with the same end
+/// rules as the search) it is the search's answer, so the result is identical either way.
+#[inline]
+pub(crate) fn search_from(bp: &[f64], x: f64, hint: usize) -> usize {
+    let n = bp.len();
+    if hint + 1 < n && (hint == 0 || bp[hint] <= x) && (hint + 2 == n || x < bp[hint + 1]) {
+        hint
+    } else {
+        search(bp, x)
+    }
+}
+
+impl Locator {
+    /// Locate the input in `values`, starting the search at the interval `hint`.
     #[inline]
-    fn locate(&self, d: &GridDim, values: &[f64]) -> (usize, f64) {
-        let mut x = values[d.slot];
+    pub fn locate(&self, pool: &[f64], values: &[f64], hint: usize) -> Located {
+        let mut x = values[self.slot];
         if x.is_nan() {
-            return (0, f64::NAN);
+            return Located { i: 0, t: f64::NAN };
         }
-        if x < d.lo {
-            x = d.lo;
+        if x < self.lo {
+            x = self.lo;
         }
-        if x > d.hi {
-            x = d.hi;
+        if x > self.hi {
+            x = self.hi;
         }
-        let bp = &self.bps[d.bp_start..d.bp_start + d.bp_len];
-        let n = bp.len();
-        if n < 2 {
-            return (0, 0.0);
+        let bp = &pool[self.bp_start..self.bp_start + self.bp_len];
+        if bp.len() < 2 {
+            return Located { i: 0, t: 0.0 };
         }
-        // Largest i with bp[i] <= x, kept in [0, n-2]. For short tables a linear scan beats
-        // a binary search.
-        let mut i = 0;
-        if n <= 16 {
-            while i + 2 < n && bp[i + 1] <= x {
-                i += 1;
-            }
-        } else {
-            i = bp.partition_point(|&b| b <= x).saturating_sub(1).min(n - 2);
-        }
+        let i = search_from(bp, x, hint);
         let (b0, b1) = (bp[i], bp[i + 1]);
         let mut t = (x - b0) / (b1 - b0);
-        if t < 0.0 && !d.extrap_lo {
+        if t < 0.0 && !self.extrap_lo {
             t = 0.0;
         }
-        if t > 1.0 && !d.extrap_hi {
+        if t > 1.0 && !self.extrap_hi {
             t = 1.0;
         }
-        t = match d.mode {
+        t = match self.mode {
             Interpolate::Linear => t,
             Interpolate::Discrete => {
                 if t >= 0.5 {
@@ -97,42 +116,68 @@ impl GriddedFn {
                 }
             }
         };
-        (i, t)
+        Located { i, t }
     }
+}
 
-    pub fn eval(&self, values: &[f64]) -> f64 {
-        let n = self.dims.len();
-        match n {
-            1 => {
-                let d = &self.dims[0];
-                let (i, t) = self.locate(d, values);
-                let y0 = self.data[i];
-                if t == 0.0 {
-                    return y0;
-                }
-                let y1 = self.data[i + 1];
-                y0 + t * (y1 - y0)
-            }
-            2 => {
-                let (d0, d1) = (&self.dims[0], &self.dims[1]);
-                let (i0, t0) = self.locate(d0, values);
-                let (i1, t1) = self.locate(d1, values);
+/// One independent variable of a gridded function.
+#[derive(Debug, Clone)]
+pub(crate) struct GridDim {
+    /// Index of the locator (and of its result in the workspace).
+    pub loc: usize,
+    pub bp_len: usize,
+    /// Stride of this dimension in the data (row-major, last breakpoint fastest).
+    pub stride: usize,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct GriddedFn {
+    pub dims: Vec<GridDim>,
+    /// Where the data starts in the model's table pool.
+    pub start: usize,
+}
+
+/// 1-D linear interpolation of `data` at an interval already located.
+#[inline]
+pub(crate) fn lerp1(data: &[f64], Located { i, t }: Located) -> f64 {
+    let y0 = data[i];
+    if t == 0.0 {
+        return y0;
+    }
+    let y1 = data[i + 1];
+    y0 + t * (y1 - y0)
+}
+
+/// Bilinear interpolation (both dimensions with two or more breakpoints): `base` is the corner
+/// (i0, i1), `stride` the first dimension's stride.
+#[inline]
+pub(crate) fn lerp2(data: &[f64], base: usize, stride: usize, t0: f64, t1: f64) -> f64 {
+    let (y00, y01) = (data[base], data[base + 1]);
+    let (y10, y11) = (data[base + stride], data[base + stride + 1]);
+    let a = y00 + t1 * (y01 - y00);
+    let b = y10 + t1 * (y11 - y10);
+    a + t0 * (b - a)
+}
+
+impl GriddedFn {
+    /// Interpolate, the inputs already located (`locs`, indexed by `GridDim::loc`); `pool` is
+    /// the model's table pool.
+    pub fn eval(&self, pool: &[f64], locs: &[Located]) -> f64 {
+        let data = &pool[self.start..];
+        match self.dims.as_slice() {
+            [d] => lerp1(data, locs[d.loc]),
+            [d0, d1] => {
+                let Located { i: i0, t: t0 } = locs[d0.loc];
+                let Located { i: i1, t: t1 } = locs[d1.loc];
                 let base = i0 * d0.stride + i1;
-                let y00 = self.data[base];
-                let (y01, y10, y11) = if d1.bp_len > 1 && d0.bp_len > 1 {
-                    (
-                        self.data[base + 1],
-                        self.data[base + d0.stride],
-                        self.data[base + d0.stride + 1],
-                    )
-                } else if d1.bp_len > 1 {
-                    (self.data[base + 1], y00, self.data[base + 1])
+                if d1.bp_len > 1 && d0.bp_len > 1 {
+                    return lerp2(data, base, d0.stride, t0, t1);
+                }
+                let y00 = data[base];
+                let (y01, y10, y11) = if d1.bp_len > 1 {
+                    (data[base + 1], y00, data[base + 1])
                 } else if d0.bp_len > 1 {
-                    (
-                        y00,
-                        self.data[base + d0.stride],
-                        self.data[base + d0.stride],
-                    )
+                    (y00, data[base + d0.stride], data[base + d0.stride])
                 } else {
                     (y00, y00, y00)
                 };
@@ -140,16 +185,16 @@ impl GriddedFn {
                 let b = y10 + t1 * (y11 - y10);
                 a + t0 * (b - a)
             }
-            _ => self.eval_n(values),
+            _ => self.eval_n(data, locs),
         }
     }
 
-    fn eval_n(&self, values: &[f64]) -> f64 {
+    fn eval_n(&self, data: &[f64], locs: &[Located]) -> f64 {
         let n = self.dims.len().min(MAX_GRID_DIMS);
         let mut t = [0.0_f64; MAX_GRID_DIMS];
         let mut base = 0usize;
         for (k, d) in self.dims.iter().take(n).enumerate() {
-            let (i, tk) = self.locate(d, values);
+            let Located { i, t: tk } = locs[d.loc];
             if tk.is_nan() {
                 return f64::NAN;
             }
@@ -169,7 +214,7 @@ impl GriddedFn {
                 }
             }
             if w != 0.0 {
-                sum += w * self.data[off];
+                sum += w * data[off];
             }
         }
         sum
@@ -312,4 +357,112 @@ fn solve_first<const M: usize, const C: usize>(a: &mut [[f64; C]; M], size: usiz
     }
     let v = sol[0];
     if v.is_finite() { Some(v) } else { None }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Inputs that probe every interval of `bp`: each breakpoint exactly, one ulp either side,
+    /// mid-points, far outside on both sides, ±∞.
+    fn probes(bp: &[f64]) -> Vec<f64> {
+        let mut x = vec![f64::NEG_INFINITY, f64::INFINITY, -1e300, 1e300];
+        for w in bp.windows(2) {
+            x.push(0.5 * (w[0] + w[1]));
+        }
+        for &b in bp {
+            x.extend([b, b.next_down(), b.next_up()]);
+        }
+        x.extend([bp[0] - 10.0, bp[bp.len() - 1] + 10.0]);
+        x
+    }
+
+    /// The interval search starting from any remembered interval — right, wrong, or out of
+    /// range (a workspace of another model) — gives exactly the search's answer.
+    #[test]
+    fn search_from_any_hint_equals_the_search() {
+        let short: Vec<f64> = vec![-10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0];
+        let long: Vec<f64> = (0..40).map(|k| f64::from(k) * 0.25 - 3.0).collect(); // binary
+        for bp in [vec![1.0, 2.0], short, long] {
+            for x in probes(&bp) {
+                let want = search(&bp, x);
+                for hint in 0..bp.len() + 3 {
+                    assert_eq!(
+                        search_from(&bp, x, hint),
+                        want,
+                        "bp {bp:?} x {x} hint {hint}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Located (index and fraction, bit for bit) with a remembered interval equals the
+    /// uncached look-up (hint 0 and a fresh search) at interval edges, exact breakpoints and
+    /// extrapolation on both sides, for every extrapolation and interpolation mode and with
+    /// input limits.
+    #[test]
+    fn cached_locate_equals_uncached() {
+        let pool = [-10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0];
+        let modes = [
+            Interpolate::Linear,
+            Interpolate::Discrete,
+            Interpolate::Floor,
+            Interpolate::Ceiling,
+        ];
+        let limits = [(f64::NEG_INFINITY, f64::INFINITY), (-7.0, 12.5)];
+        for mode in modes {
+            for (lo, hi) in limits {
+                for (extrap_lo, extrap_hi) in
+                    [(false, false), (true, false), (false, true), (true, true)]
+                {
+                    let l = Locator {
+                        slot: 0,
+                        bp_start: 0,
+                        bp_len: pool.len(),
+                        lo,
+                        hi,
+                        extrap_lo,
+                        extrap_hi,
+                        mode,
+                    };
+                    // The remembered interval is whatever the previous input left: walk the
+                    // probes in order and in reverse, carrying the hint like a workspace does.
+                    let xs = probes(&pool);
+                    for seq in [xs.clone(), xs.iter().rev().copied().collect()] {
+                        let mut hint = 0;
+                        for x in seq {
+                            let cached = l.locate(&pool, &[x], hint);
+                            let i = search(&pool, x.clamp(lo, hi));
+                            let fresh = l.locate(&pool, &[x], i);
+                            let cold = l.locate(&pool, &[x], 0);
+                            assert_eq!(cached.i, fresh.i, "x {x}");
+                            assert_eq!(cached.t.to_bits(), fresh.t.to_bits(), "x {x}");
+                            assert_eq!(cached.i, cold.i, "x {x}");
+                            assert_eq!(cached.t.to_bits(), cold.t.to_bits(), "x {x}");
+                            hint = cached.i;
+                        }
+                    }
+                }
+            }
+        }
+        // Extrapolation really happens on both sides (linear, extrapolate both): t < 0 below the
+        // first breakpoint, t > 1 above the last. (-20 − (−10))/5 = −2; (30 − 15)/5 = 3.
+        let both = Locator {
+            slot: 0,
+            bp_start: 0,
+            bp_len: pool.len(),
+            lo: f64::NEG_INFINITY,
+            hi: f64::INFINITY,
+            extrap_lo: true,
+            extrap_hi: true,
+            mode: Interpolate::Linear,
+        };
+        assert_eq!(both.locate(&pool, &[-20.0], 4), Located { i: 0, t: -2.0 });
+        assert_eq!(both.locate(&pool, &[30.0], 0), Located { i: 5, t: 3.0 });
+        // An exact interior breakpoint starts the upper interval: 5 is bp[3], t = 0.
+        assert_eq!(both.locate(&pool, &[5.0], 5), Located { i: 3, t: 0.0 });
+        // The last breakpoint stays in the last interval: t = 1.
+        assert_eq!(both.locate(&pool, &[20.0], 0), Located { i: 5, t: 1.0 });
+    }
 }

@@ -3,7 +3,9 @@
 //! A DAVE-ML file (`<DAVEfunc>`) is parsed once, every reference is resolved to an index, the
 //! variables are sorted so that each is computed after everything it depends on, and the
 //! calculations and table look-ups are compiled to a flat program over a `Vec<f64>` of variable
-//! slots. [`Model::evaluate`] runs that program: no strings, no hashing, no allocation.
+//! slots. [`Model::evaluate`] runs that program: no strings, no hashing, no allocation. Tables
+//! over the same breakpoints and input share one breakpoint search per evaluation, and each
+//! search starts from the interval the workspace found last time.
 //!
 //! ```no_run
 //! use windaxis_daveml::Model;
@@ -71,8 +73,9 @@ use std::path::Path;
 
 pub use error::{DavemlError, EvalError, IdKind, Location};
 
-use eval::{Op, Step, StepKind};
-use interp::{GriddedFn, UngriddedFn};
+use compile::Compiled;
+use eval::Fault;
+use interp::{GriddedFn, Located, Locator, UngriddedFn};
 
 /// What the file says about one variable (`variableDef`). The index of a variable in
 /// [`Model::variables`] is its slot.
@@ -198,21 +201,29 @@ pub struct Model {
     by_id: HashMap<String, usize>,
     by_name: HashMap<String, usize>,
     initial: Vec<f64>,
-    steps: Vec<Step>,
-    ops: Vec<Op>,
-    stack_depth: usize,
+    program: Compiled,
+    locators: Vec<Locator>,
+    /// Breakpoints of all locators.
+    bps: Vec<f64>,
     gridded: Vec<GriddedFn>,
+    /// The data of every gridded table, one after the other.
+    tables: Vec<f64>,
     ungridded: Vec<UngriddedFn>,
     checks: Vec<CheckCase>,
     warnings: Vec<String>,
 }
 
 /// The slot vector of one model (one value per variable, in the file's units) plus scratch
-/// space. Create it with [`Model::workspace`] and reuse it across evaluations.
+/// space. Create it with [`Model::workspace`] and reuse it across evaluations (table look-ups
+/// start their search where the previous evaluation found the input).
 #[derive(Debug, Clone)]
 pub struct Workspace {
-    values: Vec<f64>,
-    stack: Vec<f64>,
+    /// The register file: the variables (`vars` of them), then the program's constants
+    /// (reloaded by every evaluation), then its temporaries.
+    regs: Vec<f64>,
+    vars: usize,
+    /// One per locator: the last interval found and its fraction.
+    locs: Vec<Located>,
 }
 
 impl Workspace {
@@ -222,7 +233,7 @@ impl Workspace {
     /// If `slot` is not a slot of the model that created this workspace (a programming error;
     /// slots come from [`Model::slot_by_name`] and friends).
     pub fn set(&mut self, slot: usize, v: f64) {
-        self.values[slot] = v;
+        self.values_mut()[slot] = v;
     }
 
     /// Read a slot.
@@ -230,17 +241,17 @@ impl Workspace {
     /// # Panics
     /// If `slot` is not a slot of the model that created this workspace.
     pub fn get(&self, slot: usize) -> f64 {
-        self.values[slot]
+        self.values()[slot]
     }
 
     /// All slots, indexed like [`Model::variables`].
     pub fn values(&self) -> &[f64] {
-        &self.values
+        &self.regs[..self.vars]
     }
 
     /// All slots, mutable.
     pub fn values_mut(&mut self) -> &mut [f64] {
-        &mut self.values
+        &mut self.regs[..self.vars]
     }
 }
 
@@ -323,16 +334,33 @@ impl Model {
 
     /// A fresh workspace with every slot at its initial value (0 where none is given).
     pub fn workspace(&self) -> Workspace {
+        let p = &self.program;
+        let mut regs = Vec::with_capacity(self.initial.len() + p.consts.len() + p.temps);
+        regs.extend_from_slice(&self.initial);
+        regs.extend_from_slice(&p.consts);
+        regs.resize(regs.capacity(), 0.0);
         Workspace {
-            values: self.initial.clone(),
-            stack: vec![0.0; self.stack_depth],
+            regs,
+            vars: self.initial.len(),
+            locs: vec![Located::default(); self.locators.len()],
         }
     }
 
     /// Put every slot of `ws` back to its initial value.
     pub fn reset(&self, ws: &mut Workspace) {
-        ws.values.clear();
-        ws.values.extend_from_slice(&self.initial);
+        if self.fits(ws) {
+            ws.values_mut().copy_from_slice(&self.initial);
+        } else {
+            *ws = self.workspace();
+        }
+    }
+
+    /// Whether `ws` has this model's shape (slots, constants, temporaries, locators).
+    fn fits(&self, ws: &Workspace) -> bool {
+        let p = &self.program;
+        ws.vars == self.initial.len()
+            && ws.regs.len() == ws.vars + p.consts.len() + p.temps
+            && ws.locs.len() == self.locators.len()
     }
 
     /// Evaluate the model: with the inputs already set in `ws`, compute every computed slot in
@@ -342,52 +370,38 @@ impl Model {
     /// variable that comes out NaN or infinite (the workspace then holds the values computed
     /// before it).
     pub fn evaluate(&self, ws: &mut Workspace) -> Result<(), EvalError> {
-        if ws.values.len() != self.initial.len() || ws.stack.len() < self.stack_depth {
+        let n = self.initial.len();
+        let p = &self.program;
+        if !self.fits(ws) {
             return Err(EvalError::WorkspaceMismatch {
                 file: self.source.clone(),
-                expected: self.initial.len(),
-                found: ws.values.len(),
+                expected: n,
+                found: ws.vars,
             });
         }
-        let values = &mut ws.values[..];
-        let stack = &mut ws.stack[..];
-        for step in &self.steps {
-            let v = match step.kind {
-                StepKind::Const(c) => c,
-                StepKind::Copy(s) => values[s],
-                StepKind::Expr { start, end } => {
-                    match eval::run(&self.ops, start, end, values, stack) {
-                        Ok(v) => v,
-                        Err(()) => {
-                            return Err(EvalError::NoPiecewiseBranch {
-                                file: self.source.clone(),
-                                var_id: self.vars[step.slot].var_id.clone(),
-                            });
-                        }
-                    }
-                }
-                StepKind::Gridded(f) => self.gridded[f].eval(values),
-                StepKind::Ungridded(f) => self.ungridded[f].eval(values),
-                StepKind::Limit => values[step.slot],
-            };
-            // Explicit comparisons so that NaN is not limited away.
-            let v = if v < step.lo {
-                step.lo
-            } else if v > step.hi {
-                step.hi
-            } else {
-                v
-            };
-            if !v.is_finite() {
-                return Err(EvalError::NonFinite {
-                    file: self.source.clone(),
-                    var_id: self.vars[step.slot].var_id.clone(),
-                    value: v,
-                });
-            }
-            values[step.slot] = v;
-        }
-        Ok(())
+        // Constants live in the workspace so that every operand is one register read; reloading
+        // them makes a workspace of another model with the same sizes harmless.
+        ws.regs[n..n + p.consts.len()].copy_from_slice(&p.consts);
+        let program = eval::Program {
+            ins: &p.ins,
+            vars: n,
+            locators: &self.locators,
+            bps: &self.bps,
+            gridded: &self.gridded,
+            tables: &self.tables,
+            ungridded: &self.ungridded,
+        };
+        eval::run(&program, &mut ws.regs, &mut ws.locs).map_err(|f| match f {
+            Fault::NonFinite { var, value } => EvalError::NonFinite {
+                file: self.source.clone(),
+                var_id: self.vars[var].var_id.clone(),
+                value,
+            },
+            Fault::NoBranch { var } => EvalError::NoPiecewiseBranch {
+                file: self.source.clone(),
+                var_id: self.vars[var].var_id.clone(),
+            },
+        })
     }
 
     /// The parsed `checkData` static shots.

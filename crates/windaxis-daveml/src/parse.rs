@@ -16,7 +16,7 @@ pub(crate) enum Extrapolate {
     Both,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub(crate) enum Interpolate {
     Linear,
     /// Nearest breakpoint; an exact mid-point goes to the upper one.
