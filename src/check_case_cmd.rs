@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use windaxis_log::{LogSettings, McapLog, ModelKind, RunInfo};
-use windaxis_scenario::check_case::{PreparedCase, case_table, prepare_case};
+use windaxis_scenario::check_case::{
+    PreparedCase, case_table, initial_air_data_text, prepare_case,
+};
 use windaxis_scenario::daveml_scenario::{DavemlScenario, load_daveml_scenario};
 use windaxis_scenario::daveml_trim::TrimResult;
 use windaxis_scenario::nesc::{self, CaseReport, Floors, Reference, Table};
@@ -110,6 +112,10 @@ pub fn validate(path: &Path) -> Result<(), Failure> {
     if let Some(t) = &case.trim {
         println!("  {}", trim_text(t));
     }
+    println!(
+        "  {}",
+        initial_air_data_text(&case).map_err(Failure::input)?
+    );
     Ok(())
 }
 
@@ -148,9 +154,10 @@ pub fn check_case(
     if let Some(t) = &case.trim {
         eprintln!("{}", trim_text(t));
     }
+    eprintln!("{}", initial_air_data_text(&case).map_err(Failure::input)?);
     for (file, var_id, name) in case.dynamics.load_model.unfed_inputs() {
         eprintln!(
-            "note: {file}: input `{var_id}` ({name}) is fed by nothing; it keeps its initial value"
+            "note: {file}: input `{var_id}` ({name}) is neither fed, set nor driven; it keeps its initial value"
         );
     }
     let reference_paths = if references.is_empty() {

@@ -9,28 +9,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::{root, scratch, windaxis};
-
-/// The NESC data directory, or None (skip, loudly) outside CI.
-fn nesc_dir() -> Option<PathBuf> {
-    let dir = match std::env::var_os("WINDAXIS_NESC_DIR") {
-        Some(d) if !d.is_empty() => PathBuf::from(d),
-        _ => root().join("../shared/nesc"),
-    };
-    if dir.join("data").is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "CI=true but the NESC data is not at {} (set WINDAXIS_NESC_DIR)",
-        dir.display()
-    );
-    eprintln!(
-        "\n==========\nSKIPPED: NESC check cases need the NESC data ({} not found; set WINDAXIS_NESC_DIR)\n==========\n",
-        dir.display()
-    );
-    None
-}
+use common::{nesc_dir, root, scratch, windaxis};
 
 fn check(case: &str) -> serde_json::Value {
     let Some(dir) = nesc_dir() else {
@@ -276,7 +255,23 @@ fn bad_daveml_scenarios_are_input_errors_naming_line_and_field() {
             "cannonball_inertia.dml\"]",
             "cannonball_inertia.dml\"]\nset = { noSuchVariable = 1.0 }",
         ),
-        "`noSuchVariable` names no free variable",
+        ":6:26: vehicle.set.noSuchVariable: `noSuchVariable` names no free variable",
+    );
+    // Names are checked against the files once they are wired, and reported at their key.
+    expect_input_error(
+        "driven_unknown.toml",
+        &format!(
+            "{MINIMAL}\n[[vehicle.inputs]]\nvariable = \"noSuchInput\"\nkind = \"step\"\nstart_s = 0.5\namplitude = 1.0\n"
+        ),
+        ":17:12: vehicle.inputs[0].variable: `noSuchInput` names no free variable",
+    );
+    expect_input_error(
+        "unknown_adjust.toml",
+        &MINIMAL.replace(
+            "[initial]\naltitude_ft = 1000.0",
+            "[initial]\nmode = \"trim\"\naltitude_ft = 1000.0\nairspeed_fps = 100.0\n\n[trim]\nadjust = [\"noSuchControl\"]",
+        ),
+        ":16:11: trim.adjust[0]: `noSuchControl` is not a free variable",
     );
     expect_input_error(
         "sphere_key_on_wgs84.toml",

@@ -44,3 +44,26 @@ pub fn viewer_python(what: &str) -> Option<OsString> {
         }
     }
 }
+
+/// The NESC data directory (`$WINDAXIS_NESC_DIR`, else ../shared/nesc beside the repository),
+/// or None, skipping loudly, outside CI.
+pub fn nesc_dir() -> Option<PathBuf> {
+    let dir = match std::env::var_os("WINDAXIS_NESC_DIR") {
+        Some(d) if !d.is_empty() => PathBuf::from(d),
+        _ => root().join("../shared/nesc"),
+    };
+    if dir.join("data").is_dir() {
+        return Some(dir);
+    }
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "CI=true but the NESC data is not at {} (set WINDAXIS_NESC_DIR)",
+        dir.display()
+    );
+    let _ = writeln!(
+        std::io::stderr(),
+        "\n==========\nSKIPPED: NESC check cases need the NESC data ({} not found; set WINDAXIS_NESC_DIR)\n==========\n",
+        dir.display()
+    );
+    None
+}

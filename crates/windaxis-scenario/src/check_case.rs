@@ -9,27 +9,31 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use nalgebra::{Matrix3, Vector3};
 use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::attitude::quaternion_from_euler;
+use windaxis_core::dynamics::Dynamics;
 use windaxis_core::earth::Earth;
 use windaxis_core::earth::geodetic::ned_from_ecef;
 use windaxis_core::integrate::adaptive::run_adaptive;
 use windaxis_core::integrate::fixed::{FixedStep, run_fixed_step};
-use windaxis_core::record::Record;
+use windaxis_core::record::{Evaluation, Record};
 use windaxis_core::state::{RigidBodyState, StateVector};
 use windaxis_core::vehicle::{AircraftDynamics, ControlSchedule, Environment};
 use windaxis_daveml::Model;
 use windaxis_daveml::vehicle::{
-    DavemlDetail, DavemlVehicle, DrivenInputs, EXTRA_STATES, VehicleSpec,
+    DavemlDetail, DavemlVehicle, DrivenInputs, EXTRA_STATES, SEA_LEVEL_DENSITY_KG_M3, VehicleError,
+    VehicleSpec,
 };
 use windaxis_log::StateSample;
 
-use crate::daveml_scenario::{CaseInitial, DavemlScenario, GeodeticInitial, InitialVelocity};
-use crate::daveml_trim::{TrimResult, trim_case, trim_state};
+use crate::daveml_scenario::{
+    CaseInitial, DavemlScenario, GeodeticInitial, InitialVelocity, VariableRole,
+};
+use crate::daveml_trim::{TrimError, TrimResult, trim_case, trim_state};
 use crate::nesc::Table;
 use crate::run::{StopReason, log_decimation};
 use crate::scenario::Integrator;
 use crate::signals::Signal;
 use crate::sinks::motion_sample;
-use crate::units::{FOOT_M, SLUG_KG};
+use crate::units::{FOOT_M, KNOT_MPS, SLUG_KG};
 
 /// The dynamics a DAVE-ML scenario flies.
 pub type CaseDynamics = AircraftDynamics<Earth, UsStandard1976, DavemlVehicle, DrivenSchedule>;
@@ -162,7 +166,22 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
         driven: s.inputs.iter().map(|d| d.variable.clone()).collect(),
         course_rad: initial_course_rad(&guess),
     })
-    .map_err(|e| format!("{}: vehicle: {e}", s.path.display()))?;
+    .map_err(|e| {
+        let named = match &e {
+            VehicleError::UnknownConstant(n)
+            | VehicleError::ComputedConstant { variable: n, .. } => Some((VariableRole::Set, n)),
+            VehicleError::UnknownDriven(n) | VehicleError::ComputedDriven { variable: n, .. } => {
+                Some((VariableRole::Input, n))
+            }
+            _ => None,
+        };
+        named
+            .and_then(|(role, n)| s.sites.error(role, n, e.to_string()))
+            .map_or_else(
+                || format!("{}: vehicle: {e}", s.path.display()),
+                |f| f.to_string(),
+            )
+    })?;
     let mut dynamics = AircraftDynamics {
         environment: Environment {
             earth: s.earth,
@@ -176,8 +195,18 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
     let (init, trim) = match &s.initial {
         CaseInitial::State(init) => (init.clone(), None),
         CaseInitial::Trim(t) => {
-            let result = trim_case(&mut dynamics, t)
-                .map_err(|e| format!("{}: trim: {e}", s.path.display()))?;
+            let result = trim_case(&mut dynamics, t).map_err(|e| {
+                let site = match &e {
+                    TrimError::UnknownVariable(n) => {
+                        s.sites.error(VariableRole::Adjust, n, e.to_string())
+                    }
+                    _ => None,
+                };
+                site.map_or_else(
+                    || format!("{}: trim: {e}", s.path.display()),
+                    |f| f.to_string(),
+                )
+            })?;
             (result.initial.clone(), Some(result))
         }
     };
@@ -415,4 +444,33 @@ pub fn state_sample(
     }
     sample.thrust_n = r.detail.thrust_force_body_n.x;
     sample
+}
+
+/// The prepared initial state's air data, in the units DAVE-ML commands are usually given in:
+/// what absolute commands (`altitudeMslCommand`, `equivalentAirspeedCommand`) are set from.
+pub fn initial_air_data_text(case: &PreparedCase) -> Result<String, String> {
+    let held = case.dynamics.schedule.controls(0.0);
+    let mut r = CaseRecord::default();
+    Dynamics::derivatives(
+        &case.dynamics,
+        0.0,
+        &case.initial_state,
+        &held,
+        &mut r,
+        Evaluation::Sample,
+    )
+    .map_err(|e| e.to_string())?;
+    let a = &r.air;
+    let keas_kt = a.airspeed_mps * (a.density_kg_m3 / SEA_LEVEL_DENSITY_KG_M3).sqrt() / KNOT_MPS;
+    Ok(format!(
+        "initial: altitude {:.4} ft, true airspeed {:.4} ft/s ({:.4} kt), equivalent airspeed {:.4} kt, Mach {:.5}, alpha {:.6} deg, pitch {:.6} deg, heading {:.6} deg",
+        r.navigation.altitude_m / FOOT_M,
+        a.airspeed_mps / FOOT_M,
+        a.airspeed_mps / KNOT_MPS,
+        keas_kt,
+        a.mach,
+        a.alpha_rad.to_degrees(),
+        r.euler.pitch_rad.to_degrees(),
+        r.euler.yaw_rad.to_degrees(),
+    ))
 }

@@ -143,6 +143,43 @@ pub struct DavemlScenario {
     pub simulation: Simulation,
     pub output: OutputSettings,
     pub check: CheckSpec,
+    /// Where the file names DAVE-ML variables, for errors found when the files are wired.
+    pub sites: VariableSites,
+}
+
+/// Which key of a scenario names a DAVE-ML variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VariableRole {
+    /// A `[vehicle.set]` key.
+    Set,
+    /// A `[[vehicle.inputs]]` `variable`.
+    Input,
+    /// A `[trim] adjust` entry.
+    Adjust,
+}
+
+/// Where a scenario names DAVE-ML variables: a name that turns out unknown or computed once the
+/// files are wired is reported at its key (FILE:LINE:COL: FIELD: REASON).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct VariableSites(Vec<(VariableRole, String, FileError)>);
+
+impl VariableSites {
+    fn add(&mut self, role: VariableRole, name: &str, site: FileError) {
+        self.0.push((role, name.to_owned(), site));
+    }
+
+    /// The error `reason` at the first place `name` is named in `role`.
+    pub fn error(
+        &self,
+        role: VariableRole,
+        name: &str,
+        reason: impl Into<String>,
+    ) -> Option<FileError> {
+        self.0
+            .iter()
+            .find(|(r, n, _)| *r == role && n == name)
+            .map(|(_, _, site)| site.clone().with_reason(reason.into()))
+    }
 }
 
 /// Whether a scenario file's text is a DAVE-ML vehicle scenario (it has a `[vehicle]` table).
@@ -166,16 +203,17 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
         &raw.name,
     )?;
     let dir = path.parent().unwrap_or(Path::new(""));
-    let (vehicle_files, constants) = validate_vehicle(&top, &raw.vehicle, dir)?;
+    let mut sites = VariableSites::default();
+    let (vehicle_files, constants) = validate_vehicle(&top, &raw.vehicle, dir, &mut sites)?;
     let earth = validate_earth(&top, &raw.earth)?;
-    let initial = validate_initial(&top, &raw.initial, &raw.trim)?;
+    let initial = validate_initial(&top, &raw.initial, &raw.trim, &mut sites)?;
     let wind = match &raw.wind {
         // The mean wind only: turbulence and gusts need an aircraft's trim and span.
         Some(w) => validate_wind(&top, w, &WindContext::default())?,
         None => WindField::Calm,
     };
     let (simulation, grid) = validate_simulation(&top, &raw.simulation)?;
-    let inputs = validate_inputs(&top, &raw.vehicle, grid.as_ref())?;
+    let inputs = validate_inputs(&top, &raw.vehicle, grid.as_ref(), &mut sites)?;
     let output = validate_output(&top, &raw.output, dir, &simulation)?;
     let check = validate_check(&top, &raw.check, dir)?;
     Ok(DavemlScenario {
@@ -192,6 +230,7 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
         simulation,
         output,
         check,
+        sites,
     })
 }
 
@@ -215,7 +254,7 @@ struct Raw {
 #[serde(deny_unknown_fields)]
 struct VehicleRaw {
     daveml: Spanned<Vec<Str>>,
-    set: Option<Spanned<toml::Table>>,
+    set: Option<Spanned<std::collections::BTreeMap<String, Spanned<toml::Value>>>>,
     inputs: Option<Vec<Spanned<DrivenRaw>>>,
 }
 
@@ -308,6 +347,7 @@ fn validate_vehicle(
     top: &At<'_>,
     raw: &Spanned<VehicleRaw>,
     dir: &Path,
+    sites: &mut VariableSites,
 ) -> Result<(Vec<PathBuf>, Vec<Constant>), FileError> {
     let at = top.child("vehicle", raw.span());
     let r = raw.get_ref();
@@ -333,13 +373,13 @@ fn validate_vehicle(
     if let Some(set) = &r.set {
         let set_at = at.child("set", set.span());
         for (key, value) in set.get_ref() {
-            let v = match value {
+            let v = match value.get_ref() {
                 toml::Value::Float(x) => *x,
                 toml::Value::Integer(n) => *n as f64,
                 other => {
                     return Err(set_at.err(
                         key,
-                        set.span(),
+                        value.span(),
                         format!(
                             "expected a number (in the variable's own units), got a {}",
                             other.type_str()
@@ -348,8 +388,9 @@ fn validate_vehicle(
                 }
             };
             if !v.is_finite() {
-                return Err(set_at.err(key, set.span(), format!("{v} is not a finite number")));
+                return Err(set_at.err(key, value.span(), format!("{v} is not a finite number")));
             }
+            sites.add(VariableRole::Set, key, set_at.err(key, value.span(), ""));
             constants.push(Constant {
                 variable: key.clone(),
                 value: v,
@@ -485,6 +526,7 @@ fn validate_initial(
     top: &At<'_>,
     raw: &Spanned<InitialRaw>,
     trim: &Option<Spanned<TrimRaw>>,
+    sites: &mut VariableSites,
 ) -> Result<CaseInitial, FileError> {
     let at = top.child("initial", raw.span());
     let r = raw.get_ref();
@@ -563,6 +605,10 @@ fn validate_initial(
             ));
         }
         let tat = top.child("trim", trim.span());
+        for (i, a) in trim.get_ref().adjust.get_ref().iter().enumerate() {
+            let site = tat.err(&format!("adjust[{i}]"), a.span(), "");
+            sites.add(VariableRole::Adjust, a.get_ref(), site);
+        }
         let residuals = match &trim.get_ref().zero {
             Some(z) => name_of(
                 &[
@@ -714,6 +760,7 @@ fn validate_inputs(
     top: &At<'_>,
     vehicle: &Spanned<VehicleRaw>,
     grid: Option<&FixedStep>,
+    sites: &mut VariableSites,
 ) -> Result<Vec<DrivenInput>, FileError> {
     let mut out: Vec<DrivenInput> = Vec::new();
     let Some(entries) = &vehicle.get_ref().inputs else {
@@ -729,6 +776,11 @@ fn validate_inputs(
                     .to_owned(),
             ));
         };
+        sites.add(
+            VariableRole::Input,
+            variable.get_ref(),
+            at.err("variable", variable.span(), ""),
+        );
         let variable = variable.get_ref().clone();
         // In the variable's own units, added to it as is: no conversion.
         let amplitude = || match &r.amplitude {
