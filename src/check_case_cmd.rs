@@ -155,7 +155,7 @@ pub fn check_case(
         eprintln!("{}", trim_text(t));
     }
     eprintln!("{}", initial_air_data_text(&case).map_err(Failure::input)?);
-    for (file, var_id, name) in case.dynamics.load_model.unfed_inputs() {
+    for (file, var_id, name) in case.dynamics.load_model.inner.unfed_inputs() {
         eprintln!(
             "note: {file}: input `{var_id}` ({name}) is neither fed, set nor driven; it keeps its initial value"
         );

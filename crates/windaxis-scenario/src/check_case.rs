@@ -12,6 +12,7 @@ use windaxis_core::attitude::quaternion_from_euler;
 use windaxis_core::dynamics::Dynamics;
 use windaxis_core::earth::Earth;
 use windaxis_core::earth::geodetic::ned_from_ecef;
+use windaxis_core::feedback::{BlockDiagram, Controlled, ControlledDetail, MAX_STATES};
 use windaxis_core::integrate::adaptive::run_adaptive;
 use windaxis_core::integrate::fixed::{FixedStep, run_fixed_step};
 use windaxis_core::record::{Evaluation, Record};
@@ -35,14 +36,19 @@ use crate::signals::Signal;
 use crate::sinks::motion_sample;
 use crate::units::{FOOT_M, KNOT_MPS, SLUG_KG};
 
-/// The dynamics a DAVE-ML scenario flies.
-pub type CaseDynamics = AircraftDynamics<Earth, UsStandard1976, DavemlVehicle, DrivenSchedule>;
+/// A DAVE-ML vehicle (its control law on the controller seam) with the scenario's
+/// `[[feedback]]` blocks on the same seam around it.
+pub type CaseVehicle = Controlled<DavemlVehicle, BlockDiagram>;
 
-/// States of a DAVE-ML vehicle run: the rigid body and the vehicle's extra states.
-pub const CASE_STATES: usize = 13 + EXTRA_STATES;
+/// The dynamics a DAVE-ML scenario flies.
+pub type CaseDynamics = AircraftDynamics<Earth, UsStandard1976, CaseVehicle, DrivenSchedule>;
+
+/// States of a DAVE-ML vehicle run: the rigid body, the vehicle's extra states and room for
+/// the feedback blocks' states.
+pub const CASE_STATES: usize = 13 + EXTRA_STATES + MAX_STATES;
 
 /// A record of a DAVE-ML vehicle run.
-pub type CaseRecord = Record<DavemlDetail>;
+pub type CaseRecord = Record<ControlledDetail<DavemlDetail>>;
 
 const POUND_FORCE_N: f64 = SLUG_KG * FOOT_M;
 const NMI_M: f64 = 1852.0;
@@ -78,6 +84,11 @@ impl ControlSchedule<DrivenInputs> for DrivenSchedule {
     fn breakpoints_s(&self) -> &[f64] {
         &self.breakpoints_s
     }
+}
+
+/// A feedback block's output, in the variable's own units, added to its driven slot.
+fn add_feedback(inputs: &mut DrivenInputs, slot: usize, value: f64) {
+    inputs.signals[slot] += value;
 }
 
 /// A scenario made ready to fly.
@@ -160,10 +171,27 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
         CaseInitial::State(init) => init.clone(),
         CaseInitial::Trim(t) => trim_state(t, 0.0),
     };
+    // Driven slots: the feedback blocks' variables first (block channel c is slot c), then the
+    // other variables the scenario's signals drive.
+    let mut driven = s.feedback_variables.clone();
+    for d in &s.inputs {
+        if !driven.contains(&d.variable) {
+            driven.push(d.variable.clone());
+        }
+    }
+    let signals = driven
+        .iter()
+        .map(|v| {
+            s.inputs
+                .iter()
+                .find(|d| &d.variable == v)
+                .map_or_else(Signal::default, |d| d.signal.clone())
+        })
+        .collect();
     let vehicle = DavemlVehicle::new(VehicleSpec {
         models,
         constants: s.constants.clone(),
-        driven: s.inputs.iter().map(|d| d.variable.clone()).collect(),
+        driven,
         course_rad: initial_course_rad(&guess),
     })
     .map_err(|e| {
@@ -175,13 +203,29 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
             }
             _ => None,
         };
+        // A driven variable may be named by a feedback block rather than an input.
         named
-            .and_then(|(role, n)| s.sites.error(role, n, e.to_string()))
+            .and_then(|(role, n)| {
+                s.sites
+                    .error(role, n, e.to_string())
+                    .or_else(|| s.sites.error(VariableRole::Feedback, n, e.to_string()))
+            })
             .map_or_else(
                 || format!("{}: vehicle: {e}", s.path.display()),
                 |f| f.to_string(),
             )
     })?;
+    // No DAVE-ML variable goes through an actuator: a derivative-dependent signal fed straight
+    // to one is refused (at the block, by the scenario parser).
+    let actuated = vec![false; s.feedback_variables.len()];
+    let vehicle = Controlled::new(
+        vehicle,
+        s.feedback.diagram.clone(),
+        EXTRA_STATES,
+        add_feedback,
+        &actuated,
+    )
+    .map_err(|e| format!("{}: feedback: {e}", s.path.display()))?;
     let mut dynamics = AircraftDynamics {
         environment: Environment {
             earth: s.earth,
@@ -189,7 +233,7 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
             wind: s.wind.clone(),
         },
         load_model: vehicle,
-        schedule: DrivenSchedule::new(s.inputs.iter().map(|d| d.signal.clone()).collect()),
+        schedule: DrivenSchedule::new(signals),
         euler_every_evaluation: false,
     };
     let (init, trim) = match &s.initial {

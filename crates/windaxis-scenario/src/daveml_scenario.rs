@@ -20,8 +20,9 @@ use windaxis_daveml::vehicle::Constant;
 
 use crate::daveml_trim::TrimResiduals;
 use crate::error::{At, Context, FileError, Num, NumArray, Str, name_of};
+use crate::feedback_file::{BlockRaw, Targets, validate_feedback};
 use crate::input_kinds::{KindKeys, Target, validate_kind};
-use crate::scenario::{OutputSettings, Simulation};
+use crate::scenario::{Feedback, OutputSettings, Simulation};
 use crate::scenario_file::{
     OutputRaw, SCENARIO_SCHEMA_VERSION, SimulationRaw, first_given, span_of, validate_output,
     validate_simulation,
@@ -143,6 +144,9 @@ pub struct DavemlScenario {
     pub simulation: Simulation,
     pub output: OutputSettings,
     pub check: CheckSpec,
+    /// `[[feedback]]` blocks; block channel c drives `feedback_variables[c]`.
+    pub feedback: Feedback,
+    pub feedback_variables: Vec<String>,
     /// Where the file names DAVE-ML variables, for errors found when the files are wired.
     pub sites: VariableSites,
 }
@@ -156,6 +160,8 @@ pub enum VariableRole {
     Input,
     /// A `[trim] adjust` entry.
     Adjust,
+    /// A `[[feedback]]` block's `channel`.
+    Feedback,
 }
 
 /// Where a scenario names DAVE-ML variables: a name that turns out unknown or computed once the
@@ -214,6 +220,22 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
     };
     let (simulation, grid) = validate_simulation(&top, &raw.simulation)?;
     let inputs = validate_inputs(&top, &raw.vehicle, grid.as_ref(), &mut sites)?;
+    let mut targets = Targets::Variables(Vec::new());
+    let feedback = validate_feedback(&top, &raw.feedback, &mut targets)?;
+    let feedback_variables = match targets {
+        Targets::Variables(names) => names,
+        Targets::Channels(_) => Vec::new(),
+    };
+    for (i, block) in raw.feedback.iter().flatten().enumerate() {
+        if let Some(c) = block.get_ref().channel() {
+            let at = top.child(&format!("feedback[{i}]"), block.span());
+            sites.add(
+                VariableRole::Feedback,
+                c.get_ref(),
+                at.err("channel", c.span(), ""),
+            );
+        }
+    }
     let output = validate_output(&top, &raw.output, dir, &simulation)?;
     let check = validate_check(&top, &raw.check, dir)?;
     Ok(DavemlScenario {
@@ -230,6 +252,8 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
         simulation,
         output,
         check,
+        feedback,
+        feedback_variables,
         sites,
     })
 }
@@ -248,6 +272,7 @@ struct Raw {
     simulation: Spanned<SimulationRaw>,
     output: Option<Spanned<OutputRaw>>,
     check: Option<Spanned<CheckRaw>>,
+    feedback: Option<Vec<Spanned<BlockRaw>>>,
 }
 
 #[derive(Deserialize)]

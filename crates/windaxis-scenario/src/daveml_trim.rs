@@ -158,7 +158,7 @@ const ALPHA_STARTS_RAD: [f64; 6] = [0.05, 0.02, 0.08, 0.0, 0.12, -0.03];
 
 fn set_all(d: &mut CaseDynamics, slots: &[(usize, usize)], u: &DVector<f64>) {
     for (k, &slot) in slots.iter().enumerate() {
-        d.load_model.set_constant(slot, u[k + 1]);
+        d.load_model.inner.set_constant(slot, u[k + 1]);
     }
 }
 
@@ -233,13 +233,14 @@ pub fn trim_case(d: &mut CaseDynamics, t: &TrimCondition) -> Result<TrimResult, 
         .iter()
         .map(|name| {
             d.load_model
+                .inner
                 .free_variable(name)
                 .ok_or_else(|| TrimError::UnknownVariable(name.clone()))
         })
         .collect::<Result<Vec<_>, _>>()?;
     let mut start = DVector::zeros(1 + slots.len());
     for (k, &slot) in slots.iter().enumerate() {
-        start[k + 1] = d.load_model.constant(slot);
+        start[k + 1] = d.load_model.inner.constant(slot);
     }
     let mut best: Option<(DVector<f64>, f64, usize)> = None;
     let mut iterations = 0;
@@ -281,8 +282,8 @@ pub fn trim_case(d: &mut CaseDynamics, t: &TrimCondition) -> Result<TrimResult, 
         .map(|(name, &(m, s))| {
             (
                 name.clone(),
-                d.load_model.constant((m, s)),
-                d.load_model.variable((m, s)).units.clone(),
+                d.load_model.inner.constant((m, s)),
+                d.load_model.inner.variable((m, s)).units.clone(),
             )
         })
         .collect();

@@ -1,15 +1,18 @@
 //! The `[[feedback]]` blocks of a scenario file (docs/scenario-format.md, "`[[feedback]]`"):
-//! their schema, validation against the aircraft's channels and actuators, and compilation into
-//! a [`BlockDiagram`].
+//! their schema, validation against what they drive ([`Targets`]: an aircraft's channels and
+//! actuators, or a DAVE-ML vehicle's free variables), and compilation into a [`BlockDiagram`].
 //!
 //! Blocks compute in the units of the signal names they read (`r_dps` in °/s, `beta_deg` in °);
-//! a block driving a surface outputs degrees, one driving the throttle a fraction. The signal
-//! unit factors are folded into the input weights at load, so the compiled program reads SI.
+//! a block driving a surface outputs degrees, one driving the throttle a fraction, one driving a
+//! DAVE-ML variable that variable's own units. The signal unit factors are folded into the input
+//! weights at load, so the compiled program reads SI.
 
 use serde::Deserialize;
 use windaxis_aero::actuator::Channel;
 use windaxis_aero::aircraft::ControlLimits;
-use windaxis_core::feedback::{Block, BlockDiagram, BlockKind, DiagramError, Input, Signal};
+use windaxis_core::feedback::{
+    Block, BlockDiagram, BlockKind, DiagramError, Input, MAX_CHANNELS, Signal,
+};
 
 use crate::error::{At, FileError, Num, NumArray, Str, suggestions};
 use crate::scenario::Feedback;
@@ -101,12 +104,85 @@ impl BlockRaw {
     }
 }
 
-/// Validates the `[[feedback]]` entries against the channels and their actuators
-/// (`limits`: a channel with a rate limit flies through an actuator).
+/// What a block's `channel` names.
+pub(crate) enum Targets<'a> {
+    /// An aircraft's control channels (`limits`: a channel with a rate limit flies through an
+    /// actuator).
+    Channels(&'a ControlLimits),
+    /// A DAVE-ML vehicle's free variables, numbered in order of first use (no actuators); the
+    /// names are checked against the files when the vehicle is wired.
+    Variables(Vec<String>),
+}
+
+impl Targets<'_> {
+    /// The channel index of `name`.
+    fn index(&mut self, at: &At<'_>, name: &Str) -> Result<usize, FileError> {
+        match self {
+            Targets::Channels(_) => Channel::ALL
+                .iter()
+                .position(|ch| ch.name() == name.get_ref())
+                .ok_or_else(|| {
+                    at.err(
+                        "channel",
+                        name.span(),
+                        format!(
+                            "unknown channel \"{}\"; accepted: {}",
+                            name.get_ref(),
+                            Channel::ALL
+                                .iter()
+                                .map(|ch| format!("\"{}\"", ch.name()))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    )
+                }),
+            Targets::Variables(names) => {
+                if let Some(i) = names.iter().position(|n| n == name.get_ref()) {
+                    return Ok(i);
+                }
+                if names.len() == MAX_CHANNELS {
+                    return Err(at.err(
+                        "channel",
+                        name.span(),
+                        format!("blocks can drive at most {MAX_CHANNELS} DAVE-ML variables"),
+                    ));
+                }
+                names.push(name.get_ref().clone());
+                Ok(names.len() - 1)
+            }
+        }
+    }
+
+    fn actuated(&self, channel: usize) -> bool {
+        match self {
+            Targets::Channels(limits) => Channel::ALL[channel]
+                .limits(limits)
+                .rate_max_per_s
+                .is_some(),
+            Targets::Variables(_) => false,
+        }
+    }
+
+    fn describe(&self, channel: usize) -> String {
+        match self {
+            Targets::Channels(_) => Channel::ALL[channel].name().to_string(),
+            Targets::Variables(names) => format!("DAVE-ML variable {}", names[channel]),
+        }
+    }
+}
+
+impl BlockRaw {
+    /// The `channel` key, where given.
+    pub(crate) fn channel(&self) -> Option<&Str> {
+        self.channel.as_ref()
+    }
+}
+
+/// Validates the `[[feedback]]` entries against what they drive.
 pub(crate) fn validate_feedback(
     top: &At<'_>,
     raw: &Option<Vec<toml::Spanned<BlockRaw>>>,
-    limits: &ControlLimits,
+    targets: &mut Targets<'_>,
 ) -> Result<Feedback, FileError> {
     let Some(raw) = raw else {
         return Ok(Feedback::none());
@@ -150,7 +226,7 @@ pub(crate) fn validate_feedback(
 
     let mut blocks = Vec::with_capacity(entries.len());
     for (at, r) in &entries {
-        blocks.push(validate_block(at, r, &names)?);
+        blocks.push(validate_block(at, r, &names, targets)?);
     }
     let diagram = BlockDiagram::compile(&blocks).map_err(|e| match e {
         DiagramError::AlgebraicLoop { blocks: cycle } => {
@@ -177,20 +253,21 @@ pub(crate) fn validate_feedback(
     // loop with the α̇/β̇ solve.
     for (i, b) in blocks.iter().enumerate() {
         let Some(c) = b.channel else { continue };
-        let channel = Channel::ALL[c];
-        if channel.limits(limits).rate_max_per_s.is_none()
-            && diagram.depends_directly_on_derivatives(i)
-        {
+        if !targets.actuated(c) && diagram.depends_directly_on_derivatives(i) {
             let (at, r) = &entries[i];
             let span = r.channel.as_ref().map_or(at.span.clone(), |s| s.span());
             return Err(at.err(
                 "channel",
                 span,
                 format!(
-                    "block \"{}\" feeds a signal that depends on the state derivatives (α̇, β̇, p_w, q_w, r_w, r − r_w, load factor) to the {} with no lag in between, and the {} has no actuator (no rate limit): an algebraic loop with the α̇/β̇ solve; put a lag, integrator or rate limit in the path, or give the channel a rate limit in [controls]",
+                    "block \"{}\" feeds a signal that depends on the state derivatives (α̇, β̇, p_w, q_w, r_w, r − r_w, load factor) to the {} with no lag in between, and the {} has no actuator (no rate limit): an algebraic loop with the α̇/β̇ solve; put a lag, integrator or rate limit in the path{}",
                     names[i],
-                    channel.name(),
-                    channel.name()
+                    targets.describe(c),
+                    targets.describe(c),
+                    match targets {
+                        Targets::Channels(_) => ", or give the channel a rate limit in [controls]",
+                        Targets::Variables(_) => "",
+                    }
                 ),
             ));
         }
@@ -202,7 +279,12 @@ pub(crate) fn validate_feedback(
     })
 }
 
-fn validate_block(at: &At<'_>, r: &BlockRaw, names: &[String]) -> Result<Block, FileError> {
+fn validate_block(
+    at: &At<'_>,
+    r: &BlockRaw,
+    names: &[String],
+    targets: &mut Targets<'_>,
+) -> Result<Block, FileError> {
     let kind_list = KINDS
         .iter()
         .map(|(k, _, _)| format!("\"{k}\""))
@@ -387,26 +469,7 @@ fn validate_block(at: &At<'_>, r: &BlockRaw, names: &[String]) -> Result<Block, 
 
     let channel = match &r.channel {
         None => None,
-        Some(c) => Some(
-            Channel::ALL
-                .iter()
-                .position(|ch| ch.name() == c.get_ref())
-                .ok_or_else(|| {
-                    at.err(
-                        "channel",
-                        c.span(),
-                        format!(
-                            "unknown channel \"{}\"; accepted: {}",
-                            c.get_ref(),
-                            Channel::ALL
-                                .iter()
-                                .map(|ch| format!("\"{}\"", ch.name()))
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
-                    )
-                })?,
-        ),
+        Some(c) => Some(targets.index(at, c)?),
     };
     Ok(Block {
         kind,

@@ -271,8 +271,11 @@ impl ScenarioRaw {
         let inputs = validate_inputs(&top, &self.inputs, grid.as_ref())?;
         let (control_limits, actuator_time_constant_s) =
             validate_controls(&top, &self.controls, &aircraft.control_limits)?;
-        let feedback =
-            crate::feedback_file::validate_feedback(&top, &self.feedback, &control_limits)?;
+        let feedback = crate::feedback_file::validate_feedback(
+            &top,
+            &self.feedback,
+            &mut crate::feedback_file::Targets::Channels(&control_limits),
+        )?;
         let stop = validate_stop(&top, &self.stop, force_axes)?;
         let output = validate_output(&top, &self.output, dir, &simulation)?;
         let analysis = validate_analysis(&top, &self.analysis, force_axes, &simulation)?;

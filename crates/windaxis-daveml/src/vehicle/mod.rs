@@ -569,8 +569,9 @@ fn force_taps(chain: &Chain) -> Result<ForceTaps, VehicleError> {
     Ok(taps)
 }
 
-/// (file, slot) of a variable by `name` (case-sensitive first, then ignoring case) or by
-/// `file:varID`.
+/// (file, slot) of a variable by `name` or by `file:varID`. By name, the first file where it is
+/// a free variable wins (a law's output `rudderDeflection` and the aero file's input of that name:
+/// the input), else the first file that has it.
 fn find_variable(models: &[Model], variable: &str) -> Option<(usize, usize)> {
     find_variable_in(&models.iter().collect::<Vec<_>>(), variable)
 }
@@ -585,10 +586,15 @@ fn find_variable_in(models: &[&Model], variable: &str) -> Option<(usize, usize)>
                 .map(|s| (k, s))
         });
     }
-    models
-        .iter()
-        .enumerate()
-        .find_map(|(k, m)| m.slot_by_name(variable).map(|s| (k, s)))
+    let named = || {
+        models
+            .iter()
+            .enumerate()
+            .filter_map(|(k, m)| m.slot_by_name(variable).map(|s| (k, s)))
+    };
+    named()
+        .find(|&(k, s)| !models[k].variables()[s].is_computed)
+        .or_else(|| named().next())
 }
 
 /// The first file (in order) whose `isOutput` variable has this `name` (ignoring case).

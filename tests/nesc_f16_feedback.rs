@@ -1,0 +1,136 @@
+//! A scenario's `[[feedback]]` blocks and a DAVE-ML control law in one loop, on one controller
+//! seam: NESC case 13.3 (the F-16 with F16_control.dml turning from 45° to 60°) with a yaw
+//! damper block adding 0.5°/(°/s) of body yaw rate to `rudderDeflection` flies the same
+//! trajectory as the same case whose F16_control.dml has that term written into its rudder
+//! equation (an independent implementation of the same damper: DAVE-ML MathML instead of a
+//! block), and a visibly different one from the case without it.
+
+mod common;
+
+use std::path::Path;
+
+use common::{nesc_dir, root, scratch, windaxis};
+
+const CASE: &str = "scenarios/nesc/atmos_13p3_subsonic_heading_change_f16.toml";
+const CONTROL: &str = "models/F16_package/F16_S119_source/F16_control.dml";
+/// The damper gain, deg of rudder per deg/s of yaw rate.
+const GAIN: f64 = 0.5;
+
+/// Flies `scenario` (text) and returns its NESC CSV: header and rows.
+fn fly(nesc: &Path, name: &str, scenario: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let path = scratch("nesc-feedback", &format!("{name}.toml"));
+    std::fs::write(&path, scenario).unwrap();
+    let csv = scratch("nesc-feedback", &format!("{name}.csv"));
+    let out = windaxis()
+        .env("WINDAXIS_NESC_DIR", nesc)
+        .arg("run")
+        .arg(&path)
+        .arg("-o")
+        .arg(scratch("nesc-feedback", &format!("{name}.mcap")))
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{name}: exit {:?}\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+/// max over rows of |a − b| / (1 + max |b| of the column), and that column.
+fn worst(a: &(Vec<String>, Vec<Vec<f64>>), b: &(Vec<String>, Vec<Vec<f64>>)) -> (f64, String) {
+    assert_eq!(a.0, b.0);
+    assert_eq!(a.1.len(), b.1.len());
+    let mut w = (0.0, String::new());
+    for (k, name) in a.0.iter().enumerate() {
+        let scale = 1.0 + b.1.iter().fold(0.0_f64, |m, r| m.max(r[k].abs()));
+        for (ra, rb) in a.1.iter().zip(&b.1) {
+            let d = (ra[k] - rb[k]).abs() / scale;
+            if d > w.0 {
+                w = (d, name.clone());
+            }
+        }
+    }
+    w
+}
+
+#[test]
+fn feedback_block_on_a_daveml_vehicle_equals_the_same_damper_in_the_control_law() {
+    let Some(nesc) = nesc_dir() else { return };
+    let case = std::fs::read_to_string(root().join(CASE)).unwrap();
+    let with_block = format!(
+        "{case}\n[[feedback]]\nname = \"yaw_damper\"\nkind = \"gain\"\ninput = \"r_dps\"\ngain = {GAIN}\nchannel = \"rudderDeflection\"\n"
+    );
+
+    // F16_control.dml's rudder: rdr = −30·totPedal + 0.008·ail; add GAIN·(180/π)·rb (rb in rad/s).
+    let law = std::fs::read_to_string(nesc.join(CONTROL)).unwrap();
+    let rudder_term = "<cn>0.008</cn>\n            <ci>ail</ci>\n          </apply>\n";
+    assert!(
+        law.contains(rudder_term),
+        "F16_control.dml's rudder equation changed"
+    );
+    let damped_law = law.replacen(
+        rudder_term,
+        &format!(
+            "{rudder_term}          <apply><times/><cn>{}</cn><ci>rb</ci></apply>\n",
+            GAIN * 180.0 / std::f64::consts::PI
+        ),
+        1,
+    );
+    let law_path = scratch("nesc-feedback", "F16_control_yaw_damper.dml");
+    std::fs::write(&law_path, damped_law).unwrap();
+    let in_law = case.replacen(CONTROL, &law_path.display().to_string(), 1);
+
+    let block = fly(&nesc, "block", &with_block);
+    let law = fly(&nesc, "law", &in_law);
+    let plain = fly(&nesc, "plain", &case);
+
+    let (same, column) = worst(&block, &law);
+    assert!(same < 1e-10, "block vs law differ by {same:e} in {column}");
+    let (effect, column) = worst(&block, &plain);
+    assert!(
+        effect > 1e-3,
+        "the damper changed nothing ({effect:e} in {column})"
+    );
+}
+
+/// A block's `channel` on a DAVE-ML vehicle is checked against the files' free variables and
+/// reported at that key (exit 2).
+#[test]
+fn feedback_channel_naming_no_free_variable_is_an_error_at_the_key() {
+    let Some(nesc) = nesc_dir() else { return };
+    let case = std::fs::read_to_string(root().join(CASE)).unwrap();
+    let lines = case.lines().count();
+    let text = format!(
+        "{case}\n[[feedback]]\nname = \"yd\"\nkind = \"gain\"\ninput = \"r_dps\"\ngain = 0.5\nchannel = \"noSuchRudder\"\n"
+    );
+    let path = scratch("nesc-feedback", "bad_channel.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = windaxis()
+        .current_dir(root())
+        .env("WINDAXIS_NESC_DIR", &nesc)
+        .arg("validate")
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let expected = format!(
+        "{}:{}:11: feedback[0].channel: `noSuchRudder` names no free variable",
+        path.display(),
+        lines + 7
+    );
+    assert!(
+        stderr.contains(&expected),
+        "expected `{expected}` in: {stderr}"
+    );
+}
