@@ -9,51 +9,28 @@ mod common;
 
 use std::path::Path;
 
-use common::{nesc_dir, root, scratch, windaxis};
+use common::{CaseTable, nesc_dir, root, run_case, scratch, windaxis};
 
 const CASE: &str = "scenarios/nesc/atmos_13p3_subsonic_heading_change_f16.toml";
 const CONTROL: &str = "models/F16_package/F16_S119_source/F16_control.dml";
 /// The damper gain, deg of rudder per deg/s of yaw rate.
 const GAIN: f64 = 0.5;
 
-/// Flies `scenario` (text) and returns its NESC CSV: header and rows.
-fn fly(nesc: &Path, name: &str, scenario: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+/// Writes the scenario `text` and flies it.
+fn fly(nesc: &Path, name: &str, text: &str) -> CaseTable {
     let path = scratch("nesc-feedback", &format!("{name}.toml"));
-    std::fs::write(&path, scenario).unwrap();
-    let csv = scratch("nesc-feedback", &format!("{name}.csv"));
-    let out = windaxis()
-        .env("WINDAXIS_NESC_DIR", nesc)
-        .arg("run")
-        .arg(&path)
-        .arg("-o")
-        .arg(scratch("nesc-feedback", &format!("{name}.mcap")))
-        .arg("--csv")
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{name}: exit {:?}\n{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = std::fs::read_to_string(&csv).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
+    std::fs::write(&path, text).unwrap();
+    run_case(nesc, &path, "nesc-feedback", name)
 }
 
 /// max over rows of |a − b| / (1 + max |b| of the column), and that column.
-fn worst(a: &(Vec<String>, Vec<Vec<f64>>), b: &(Vec<String>, Vec<Vec<f64>>)) -> (f64, String) {
-    assert_eq!(a.0, b.0);
-    assert_eq!(a.1.len(), b.1.len());
+fn worst(a: &CaseTable, b: &CaseTable) -> (f64, String) {
+    assert_eq!(a.names, b.names);
+    assert_eq!(a.rows.len(), b.rows.len());
     let mut w = (0.0, String::new());
-    for (k, name) in a.0.iter().enumerate() {
-        let scale = 1.0 + b.1.iter().fold(0.0_f64, |m, r| m.max(r[k].abs()));
-        for (ra, rb) in a.1.iter().zip(&b.1) {
+    for (k, name) in a.names.iter().enumerate() {
+        let scale = 1.0 + b.rows.iter().fold(0.0_f64, |m, r| m.max(r[k].abs()));
+        for (ra, rb) in a.rows.iter().zip(&b.rows) {
             let d = (ra[k] - rb[k]).abs() / scale;
             if d > w.0 {
                 w = (d, name.clone());

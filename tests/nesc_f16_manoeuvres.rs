@@ -10,7 +10,7 @@ mod common;
 
 use std::collections::HashMap;
 
-use common::{nesc_dir, root, scratch, windaxis};
+use common::{nesc_dir, root, run_case};
 
 /// 1 nmi in ft (1852 m / 0.3048 m).
 const NMI_FT: f64 = 1852.0 / 0.3048;
@@ -53,33 +53,12 @@ impl Table {
 /// Flies `scenarios/nesc/<case>.toml` and reads its NESC-format CSV (None: no NESC data here).
 fn fly(case: &str) -> Option<Table> {
     let dir = nesc_dir()?;
-    let csv = scratch("nesc-f16", &format!("{case}.csv"));
-    let out = windaxis()
-        .current_dir(root())
-        .env("WINDAXIS_NESC_DIR", &dir)
-        .args(["run", &format!("scenarios/nesc/{case}.toml"), "-o"])
-        .arg(scratch("nesc-f16", &format!("{case}.mcap")))
-        .arg("--csv")
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{case}: exit {:?}\n{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = std::fs::read_to_string(&csv).unwrap();
-    let mut lines = text.lines();
-    let names: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let scenario = root().join(format!("scenarios/nesc/{case}.toml"));
+    let table = run_case(&dir, &scenario, "nesc-f16", case);
     let mut columns: HashMap<String, Vec<f64>> = HashMap::new();
-    for line in lines {
-        for (name, cell) in names.iter().zip(line.split(',')) {
-            let v: f64 = cell
-                .parse()
-                .unwrap_or_else(|_| panic!("{case}: {name} = {cell:?}"));
-            assert!(v.is_finite(), "{case}: {name} = {v}");
-            columns.entry(name.clone()).or_default().push(v);
+    for row in &table.rows {
+        for (name, v) in table.names.iter().zip(row) {
+            columns.entry(name.clone()).or_default().push(*v);
         }
     }
     Some(Table { columns })

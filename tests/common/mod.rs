@@ -67,3 +67,51 @@ pub fn nesc_dir() -> Option<PathBuf> {
     );
     None
 }
+
+/// A NESC-format CSV written by `windaxis run --csv`: column names and rows (every cell finite).
+pub struct CaseTable {
+    pub names: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+/// Flies the DAVE-ML scenario `scenario` with `windaxis run` (NESC data from `nesc`), writing
+/// `<group>/<name>.{mcap,csv}` in the scratch directory, and reads the CSV.
+pub fn run_case(nesc: &Path, scenario: &Path, group: &str, name: &str) -> CaseTable {
+    let csv = scratch(group, &format!("{name}.csv"));
+    let out = windaxis()
+        .current_dir(root())
+        .env("WINDAXIS_NESC_DIR", nesc)
+        .arg("run")
+        .arg(scenario)
+        .arg("-o")
+        .arg(scratch(group, &format!("{name}.mcap")))
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{name}: exit {:?}\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|line| {
+            names
+                .iter()
+                .zip(line.split(','))
+                .map(|(column, cell)| {
+                    let v: f64 = cell
+                        .parse()
+                        .unwrap_or_else(|_| panic!("{name}: {column} = {cell:?}"));
+                    assert!(v.is_finite(), "{name}: {column} = {v}");
+                    v
+                })
+                .collect()
+        })
+        .collect();
+    CaseTable { names, rows }
+}

@@ -186,6 +186,28 @@ impl<L: LoadModel, K: Controller<L::Controls>> Controlled<L, K> {
     fn states<'s>(&self, flight: &FlightCondition<'s>) -> &'s [f64] {
         &flight.extra_states[self.first_state..self.state_end()]
     }
+
+    /// The law at `flight` with specific force `load_factor_body` (over g), into `detail`.
+    #[inline]
+    fn evaluate_law(
+        &self,
+        flight: &FlightCondition<'_>,
+        load_factor_body: Vector3<f64>,
+        pilot: &L::Controls,
+        detail: &mut ControlledDetail<L::Detail, K::Scratch>,
+    ) -> Result<(), ModelError> {
+        let source = SignalSource {
+            flight,
+            load_factor_body,
+        };
+        self.controller.evaluate(
+            &source,
+            pilot,
+            self.states(flight),
+            &mut detail.scratch,
+            &mut detail.controller,
+        )
+    }
 }
 
 impl<L: LoadModel, K: Controller<L::Controls>> LoadModel for Controlled<L, K> {
@@ -213,17 +235,7 @@ impl<L: LoadModel, K: Controller<L::Controls>> LoadModel for Controlled<L, K> {
     ) -> Result<LinearizedLoads, ModelError> {
         // Provisional: the loads are not known yet (exact for every channel the loads read,
         // see the module notes).
-        let source = SignalSource {
-            flight,
-            load_factor_body: Vector3::zeros(),
-        };
-        self.controller.evaluate(
-            &source,
-            pilot,
-            self.states(flight),
-            &mut detail.scratch,
-            &mut detail.controller,
-        )?;
+        self.evaluate_law(flight, Vector3::zeros(), pilot, detail)?;
         let commands = self.commanded(pilot, &detail.controller);
         self.inner.loads(flight, &commands, &mut detail.inner)
     }
@@ -242,18 +254,9 @@ impl<L: LoadModel, K: Controller<L::Controls>> LoadModel for Controlled<L, K> {
         detail: &mut Self::Detail,
     ) -> Result<(), ModelError> {
         if self.controller.reads_derivative_signals() {
-            let source = SignalSource {
-                flight,
-                load_factor_body: loads.force_body_n
-                    / (self.inner.mass().mass_kg() * STANDARD_GRAVITY_MPS2),
-            };
-            self.controller.evaluate(
-                &source,
-                pilot,
-                self.states(flight),
-                &mut detail.scratch,
-                &mut detail.controller,
-            )?;
+            let load_factor =
+                loads.force_body_n / (self.inner.mass().mass_kg() * STANDARD_GRAVITY_MPS2);
+            self.evaluate_law(flight, load_factor, pilot, detail)?;
         }
         let commands = self.commanded(pilot, &detail.controller);
         self.inner
