@@ -161,18 +161,9 @@ fn initial_course_rad(init: &GeodeticInitial) -> f64 {
     }
 }
 
-/// Loads the vehicle's files, trims if asked, and builds the dynamics and the initial state.
-pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
-    let mut models = Vec::new();
-    for f in &s.vehicle_files {
-        models.push(Model::from_file(f).map_err(|e| e.to_string())?);
-    }
-    let guess = match &s.initial {
-        CaseInitial::State(init) => init.clone(),
-        CaseInitial::Trim(t) => trim_state(t, 0.0),
-    };
-    // Driven slots: the feedback blocks' variables first (block channel c is slot c), then the
-    // other variables the scenario's signals drive.
+/// The driven slots of a scenario: the feedback blocks' variables first (block channel c is
+/// slot c), then the other variables its signals drive; and each slot's signal.
+fn driven_slots(s: &DavemlScenario) -> (Vec<String>, Vec<Signal>) {
     let mut driven = s.feedback_variables.clone();
     for d in &s.inputs {
         if !driven.contains(&d.variable) {
@@ -188,33 +179,51 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
                 .map_or_else(Signal::default, |d| d.signal.clone())
         })
         .collect();
+    (driven, signals)
+}
+
+/// A wiring error, at the key that names the variable when there is one.
+fn vehicle_error(s: &DavemlScenario, e: &VehicleError) -> String {
+    let named = match e {
+        VehicleError::UnknownConstant(n) | VehicleError::ComputedConstant { variable: n, .. } => {
+            Some((VariableRole::Set, n))
+        }
+        VehicleError::UnknownDriven(n) | VehicleError::ComputedDriven { variable: n, .. } => {
+            Some((VariableRole::Input, n))
+        }
+        _ => None,
+    };
+    // A driven variable may be named by a feedback block rather than an input.
+    named
+        .and_then(|(role, n)| {
+            s.sites
+                .error(role, n, e.to_string())
+                .or_else(|| s.sites.error(VariableRole::Feedback, n, e.to_string()))
+        })
+        .map_or_else(
+            || format!("{}: vehicle: {e}", s.path.display()),
+            |f| f.to_string(),
+        )
+}
+
+/// Loads the vehicle's files, trims if asked, and builds the dynamics and the initial state.
+pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
+    let mut models = Vec::new();
+    for f in &s.vehicle_files {
+        models.push(Model::from_file(f).map_err(|e| e.to_string())?);
+    }
+    let guess = match &s.initial {
+        CaseInitial::State(init) => init.clone(),
+        CaseInitial::Trim(t) => trim_state(t, 0.0),
+    };
+    let (driven, signals) = driven_slots(s);
     let vehicle = DavemlVehicle::new(VehicleSpec {
         models,
         constants: s.constants.clone(),
         driven,
         course_rad: initial_course_rad(&guess),
     })
-    .map_err(|e| {
-        let named = match &e {
-            VehicleError::UnknownConstant(n)
-            | VehicleError::ComputedConstant { variable: n, .. } => Some((VariableRole::Set, n)),
-            VehicleError::UnknownDriven(n) | VehicleError::ComputedDriven { variable: n, .. } => {
-                Some((VariableRole::Input, n))
-            }
-            _ => None,
-        };
-        // A driven variable may be named by a feedback block rather than an input.
-        named
-            .and_then(|(role, n)| {
-                s.sites
-                    .error(role, n, e.to_string())
-                    .or_else(|| s.sites.error(VariableRole::Feedback, n, e.to_string()))
-            })
-            .map_or_else(
-                || format!("{}: vehicle: {e}", s.path.display()),
-                |f| f.to_string(),
-            )
-    })?;
+    .map_err(|e| vehicle_error(s, &e))?;
     // No DAVE-ML variable goes through an actuator: a derivative-dependent signal fed straight
     // to one is refused (at the block, by the scenario parser).
     let actuated = vec![false; s.feedback_variables.len()];

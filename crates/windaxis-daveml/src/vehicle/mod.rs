@@ -114,9 +114,10 @@ pub enum VehicleError {
     Feedback(#[from] FeedbackError),
 }
 
-/// S-119 names of the outputs the vehicle reads as loads or mass properties.
 const XYZ: [&str; 3] = ["X", "Y", "Z"];
 const LMN: [&str; 3] = ["Roll", "Pitch", "Yaw"];
+/// S-119 names (and, below, name prefixes) of the outputs the vehicle reads as loads or mass
+/// properties.
 const LOAD_NAMES: [&str; 9] = [
     "totalCoefficientOfLift",
     "totalCoefficientOfDrag",
@@ -259,20 +260,13 @@ impl DavemlVehicle {
         let mass = mass_properties(&models, &at_load)?;
 
         let is_law = law_files(&models, &set);
-        let (mut law_count, mut plant_count) = (0, 0);
-        let parts: Vec<Part> = is_law
-            .iter()
-            .map(|&law| {
-                let counter = if law {
-                    &mut law_count
+        let parts: Vec<Part> = (0..models.len())
+            .map(|k| {
+                let before = is_law[..k].iter().filter(|&&l| l == is_law[k]).count();
+                if is_law[k] {
+                    Part::Law(before)
                 } else {
-                    &mut plant_count
-                };
-                *counter += 1;
-                if law {
-                    Part::Law(*counter - 1)
-                } else {
-                    Part::Plant(*counter - 1)
+                    Part::Plant(before)
                 }
             })
             .collect();
@@ -395,11 +389,6 @@ impl DavemlVehicle {
     pub fn model(&self, index: usize) -> &Model {
         let (chain, local) = self.chain(self.parts[index]);
         &chain.models[local]
-    }
-
-    /// Number of files.
-    pub fn model_count(&self) -> usize {
-        self.parts.len()
     }
 
     /// Whether file `index` runs as the control law.
