@@ -100,7 +100,7 @@ pub(crate) struct Chain {
     held: Vec<(usize, usize)>,
 }
 
-pub(crate) fn si_factors(model: &Model, slot: usize) -> Result<(f64, f64), VehicleError> {
+fn si_factors(model: &Model, slot: usize) -> Result<(f64, f64), VehicleError> {
     let v = &model.variables()[slot];
     units::to_si(&v.units).ok_or_else(|| VehicleError::Units {
         file: model.source_name().to_string(),
