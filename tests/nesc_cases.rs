@@ -280,6 +280,62 @@ fn bad_daveml_scenarios_are_input_errors_naming_line_and_field() {
     );
 }
 
+/// The DAVE-ML trim reproduces the F-16 package's own design trim when flown in that trim's
+/// environment: F16_control.dml's initial values (`trimmedAlpha` 2.653813535°,
+/// `trimmedPilotControl_long` 0.1296382327486013 → elevator −25 × that = −3.2409558°,
+/// `trimmedPilotControl_throttle` 0.1390191130965607 → PLA 13.90191 %) come from a
+/// constant-gravity flat-Earth trim at the case-11 condition (10 013 ft, 565.685 ft/s, c.g. 25 %);
+/// here the case-11 scenario on a flat Earth with Stevens & Lewis's g = 32.17 ft/s².
+#[test]
+fn case_11_trim_on_a_flat_earth_reproduces_the_packages_design_trim() {
+    let Some(dir) = nesc_dir() else { return };
+    let case = std::fs::read_to_string(
+        root().join("scenarios/nesc/atmos_11_trim_check_subsonic_f16.toml"),
+    )
+    .unwrap();
+    let flat = case
+        .replacen(
+            "model = \"wgs84\"",
+            "model = \"flat\"\ngravity_fps2 = 32.17",
+            1,
+        )
+        .split("[check]")
+        .next()
+        .unwrap()
+        .to_string();
+    let path = write_scenario("flat_11.toml", &flat);
+    let out = windaxis()
+        .current_dir(root())
+        .env("WINDAXIS_NESC_DIR", &dir)
+        .arg("validate")
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let value = |after: &str| -> f64 {
+        stdout
+            .split(after)
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("no `{after}` in: {stdout}"))
+    };
+    let alpha = value("pitch - flight path = ");
+    let elevator = value("elevatorDeflection = ");
+    let pla = value("powerLeverAngle = ");
+    assert!((alpha - 2.653_813_535).abs() < 5e-4, "alpha {alpha}°");
+    assert!(
+        (elevator + 25.0 * 0.129_638_232_748_601_3).abs() < 5e-4,
+        "elevator {elevator}°"
+    );
+    assert!((pla - 13.901_911_309_656_07).abs() < 5e-3, "PLA {pla} %");
+}
+
 /// `validate` loads, wires and trims a DAVE-ML scenario; commands that need an aircraft file
 /// refuse it with the commands that take it (exit 2).
 #[test]
