@@ -18,6 +18,13 @@ pub fn load(path: &Path) -> Result<DavemlScenario, Failure> {
     load_daveml_scenario(path).map_err(|e| Failure::input(e.to_string()))
 }
 
+/// A `[check]` reference found nowhere does not stop the commands that do not compare.
+fn note_missing_reference(s: &DavemlScenario) {
+    if let Some(e) = &s.check.missing_reference {
+        eprintln!("note: {e} (only `check-case` needs the references)");
+    }
+}
+
 fn default_output(s: &DavemlScenario, extension: &str) -> PathBuf {
     let stem = s
         .path
@@ -101,6 +108,7 @@ fn write_table(table: &Table, path: &Path) -> Result<(), Failure> {
 /// `windaxis validate` of a DAVE-ML vehicle scenario: files loaded and wired, trim solved.
 pub fn validate(path: &Path) -> Result<(), Failure> {
     let s = load(path)?;
+    note_missing_reference(&s);
     let case = prepare_case(&s).map_err(Failure::input)?;
     println!(
         "{}: valid — DAVE-ML vehicle of {} file(s), {} s, {} reference(s)",
@@ -122,6 +130,7 @@ pub fn validate(path: &Path) -> Result<(), Failure> {
 /// `windaxis run` of a DAVE-ML vehicle scenario: MCAP and (if asked) the NESC CSV.
 pub fn run(path: &Path, mcap: Option<PathBuf>, csv: Option<PathBuf>) -> Result<(), Failure> {
     let s = load(path)?;
+    note_missing_reference(&s);
     let case = prepare_case(&s).map_err(Failure::input)?;
     let mcap = mcap
         .or(s.output.mcap.clone())
@@ -161,6 +170,9 @@ pub fn check_case(
         );
     }
     let reference_paths = if references.is_empty() {
+        if let Some(e) = &s.check.missing_reference {
+            return Err(Failure::input(e.to_string()));
+        }
         s.check.references.clone()
     } else {
         references

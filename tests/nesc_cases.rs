@@ -273,6 +273,30 @@ fn bad_daveml_scenarios_are_input_errors_naming_line_and_field() {
         ),
         ":16:11: trim.adjust[0]: `noSuchControl` is not a free variable",
     );
+    // A missing reference stops check-case (it compares), not validate or run.
+    let missing_ref = format!("{MINIMAL}\n[check]\nreferences = [\"data/no_such.csv\"]\n");
+    expect_input_error(
+        "missing_reference.toml",
+        &missing_ref,
+        ":17:15: check.references[0]: cannot find `data/no_such.csv`",
+    );
+    if let Some(dir) = nesc_dir() {
+        let out = windaxis()
+            .env("WINDAXIS_NESC_DIR", &dir)
+            .arg("validate")
+            .arg(write_scenario(
+                "missing_reference_validate.toml",
+                &missing_ref,
+            ))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{stderr}");
+        assert!(
+            stderr.contains("note: ") && stderr.contains("no_such.csv"),
+            "{stderr}"
+        );
+    }
     expect_input_error(
         "sphere_key_on_wgs84.toml",
         &MINIMAL.replace("model = \"wgs84\"", "model = \"wgs84\"\nradius_ft = 1.0"),

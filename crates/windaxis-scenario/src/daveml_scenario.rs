@@ -119,6 +119,9 @@ pub struct GeodeticInitial {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CheckSpec {
     pub references: Vec<PathBuf>,
+    /// The first reference found nowhere: an error for `check-case`, a note for the commands
+    /// that do not compare.
+    pub missing_reference: Option<FileError>,
     /// Floors (column units) replacing the default floors: tolerance = max(spread, floor).
     pub floors: Vec<(String, f64)>,
     /// Columns to compare (empty: every column ours and a reference have in common).
@@ -723,18 +726,21 @@ fn validate_check(
     let mut spec = CheckSpec::default();
     if let Some(refs) = &r.references {
         for (i, f) in refs.get_ref().iter().enumerate() {
-            let path = resolve_data_path(dir, f.get_ref()).map_err(|tried| {
-                at.err(
-                    &format!("references[{i}]"),
-                    f.span(),
-                    format!(
-                        "cannot find `{}` (tried {}; set {NESC_DIR_VARIABLE} to the directory holding the NESC data)",
-                        f.get_ref(),
-                        tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
-                    ),
-                )
-            })?;
-            spec.references.push(path);
+            match resolve_data_path(dir, f.get_ref()) {
+                Ok(path) => spec.references.push(path),
+                Err(tried) => {
+                    let missing = at.err(
+                        &format!("references[{i}]"),
+                        f.span(),
+                        format!(
+                            "cannot find `{}` (tried {}; set {NESC_DIR_VARIABLE} to the directory holding the NESC data)",
+                            f.get_ref(),
+                            tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                        ),
+                    );
+                    spec.missing_reference.get_or_insert(missing);
+                }
+            }
         }
     }
     if let Some(n) = &r.spread_margin {
