@@ -401,3 +401,47 @@ fn validate_takes_daveml_scenarios_and_compare_refuses_them() {
         );
     }
 }
+
+/// `[vehicle] log` writes DAVE-ML variables as extra CSV columns, in their own units: case
+/// 13.1's `autopilotAltitudeError` is F16_control.dml's altMsl − altCmd, so at every sample it
+/// equals the altitude column less the command (10 013 ft, +100 ft from t = 5 s).
+#[test]
+fn logged_daveml_variables_are_csv_columns() {
+    let Some(dir) = nesc_dir() else { return };
+    let case = std::fs::read_to_string(
+        root().join("scenarios/nesc/atmos_13p1_subsonic_altitude_change_f16.toml"),
+    )
+    .unwrap()
+    .replacen(
+        "[vehicle]\n",
+        "[vehicle]\nlog = [\"autopilotAltitudeError\", \"elevatorDeflection\"]\n",
+        1,
+    )
+    .replacen("duration_s = 180.0", "duration_s = 20.0", 1);
+    let path = write_scenario("logged.toml", &case);
+    let t = common::run_case(&dir, &path, "nesc", "logged");
+    let col = |name: &str| {
+        t.names
+            .iter()
+            .position(|n| n == name)
+            .unwrap_or_else(|| panic!("{name}"))
+    };
+    let (time, h, err, el) = (
+        col("time"),
+        col("altitudeMsl_ft"),
+        col("autopilotAltitudeError_ft"),
+        col("elevatorDeflection_deg"),
+    );
+    assert_eq!(t.rows.len(), 2001);
+    for row in t.rows.iter().filter(|r| (r[time] - 5.0).abs() > 1e-9) {
+        let command = 10_013.0 + if row[time] > 5.0 { 100.0 } else { 0.0 };
+        assert!(
+            (row[err] - (row[h] - command)).abs() < 1e-6,
+            "t = {}: error {} ft, altitude {} ft",
+            row[time],
+            row[err],
+            row[h]
+        );
+        assert!(row[el].abs() <= 25.0, "elevator {}", row[el]);
+    }
+}

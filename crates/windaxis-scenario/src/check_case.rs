@@ -20,8 +20,8 @@ use windaxis_core::state::{RigidBodyState, StateVector};
 use windaxis_core::vehicle::{AircraftDynamics, ControlSchedule, Environment};
 use windaxis_daveml::Model;
 use windaxis_daveml::vehicle::{
-    DavemlDetail, DavemlVehicle, DrivenInputs, EXTRA_STATES, SEA_LEVEL_DENSITY_KG_M3, VehicleError,
-    VehicleSpec,
+    DavemlDetail, DavemlVehicle, DrivenInputs, EXTRA_STATES, SEA_LEVEL_DENSITY_KG_M3, VariableRef,
+    VehicleError, VehicleSpec,
 };
 use windaxis_log::StateSample;
 
@@ -98,6 +98,8 @@ pub struct PreparedCase {
     pub initial_state: StateVector<CASE_STATES>,
     /// The trim, when the scenario asked for one.
     pub trim: Option<TrimResult>,
+    /// `[vehicle] log`: each variable's CSV column (`<name>_<units>`) and where it is.
+    pub logged: Vec<(String, VariableRef)>,
     /// Round Earth: the initial point, for the local position shown in viewers.
     origin: Option<LocalOrigin>,
 }
@@ -264,10 +266,26 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
         }
     };
     let (initial, origin) = initial_rigid(&s.earth, &init);
+    let vehicle = &dynamics.load_model.inner;
+    let logged = s
+        .logged
+        .iter()
+        .map(|name| {
+            let v = vehicle.any_variable(name).ok_or_else(|| {
+                let reason = format!("`{name}` names no variable of the vehicle's files");
+                s.sites
+                    .error(VariableRole::Log, name, reason.clone())
+                    .map_or(reason, |f| f.to_string())
+            })?;
+            let units = &vehicle.variable(v).units;
+            Ok((format!("{}_{units}", vehicle.variable(v).name), v))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
     Ok(PreparedCase {
         dynamics,
         initial_state: initial.to_vector(),
         trim,
+        logged,
         origin,
     })
 }
@@ -457,10 +475,18 @@ pub fn case_table(
     log: &mut dyn FnMut(&StateSample) -> Result<(), String>,
 ) -> (Table, CaseEnd) {
     let earth = s.earth;
-    let mut table = Table::new(nesc_columns(&earth));
+    let vehicle = &case.dynamics.load_model.inner;
+    let mut columns = nesc_columns(&earth);
+    columns.extend(case.logged.iter().map(|(column, _)| column.clone()));
+    let mut table = Table::new(columns);
     let mut row = Vec::with_capacity(table.columns.len());
     let end = fly_case(s, case, interrupt, &mut |t, x, r| {
         nesc_row(&earth, t, x, r, &mut row);
+        row.extend(
+            case.logged
+                .iter()
+                .map(|&(_, v)| vehicle.value(&r.detail.inner, v)),
+        );
         table.push_row(t, &row);
         log(&state_sample(case, t, x, r))
     });

@@ -139,6 +139,8 @@ pub struct DavemlScenario {
     pub text: String,
     pub vehicle_files: Vec<PathBuf>,
     pub constants: Vec<Constant>,
+    /// DAVE-ML variables written as extra CSV columns (`[vehicle] log`).
+    pub logged: Vec<String>,
     /// Signals on DAVE-ML variables, one per variable (components summed).
     pub inputs: Vec<DrivenInput>,
     pub earth: Earth,
@@ -165,6 +167,8 @@ pub enum VariableRole {
     Adjust,
     /// A `[[feedback]]` block's `channel`.
     Feedback,
+    /// A `[vehicle] log` entry.
+    Log,
 }
 
 /// Where a scenario names DAVE-ML variables: a name that turns out unknown or computed once the
@@ -214,6 +218,18 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
     let dir = path.parent().unwrap_or(Path::new(""));
     let mut sites = VariableSites::default();
     let (vehicle_files, constants) = validate_vehicle(&top, &raw.vehicle, dir, &mut sites)?;
+    let mut logged = Vec::new();
+    if let Some(log) = &raw.vehicle.get_ref().log {
+        let vat = top.child("vehicle", raw.vehicle.span());
+        for (i, name) in log.get_ref().iter().enumerate() {
+            let site = vat.err(&format!("log[{i}]"), name.span(), "");
+            if logged.contains(name.get_ref()) {
+                return Err(site.with_reason(format!("`{}` is logged twice", name.get_ref())));
+            }
+            sites.add(VariableRole::Log, name.get_ref(), site);
+            logged.push(name.get_ref().clone());
+        }
+    }
     let earth = validate_earth(&top, &raw.earth)?;
     let initial = validate_initial(&top, &raw.initial, &raw.trim, &mut sites)?;
     let wind = match &raw.wind {
@@ -248,6 +264,7 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
         text: text.to_owned(),
         vehicle_files,
         constants,
+        logged,
         inputs,
         earth,
         initial,
@@ -282,6 +299,7 @@ struct Raw {
 #[serde(deny_unknown_fields)]
 struct VehicleRaw {
     daveml: Spanned<Vec<Str>>,
+    log: Option<Spanned<Vec<Str>>>,
     set: Option<Spanned<std::collections::BTreeMap<String, Spanned<toml::Value>>>>,
     inputs: Option<Vec<Spanned<DrivenRaw>>>,
 }

@@ -402,6 +402,22 @@ impl DavemlVehicle {
         find_variable_in(&files, variable).filter(|&(m, s)| !files[m].variables()[s].is_computed)
     }
 
+    /// Any variable (free or computed) by `name` or `file:varID`: what a log can read.
+    pub fn any_variable(&self, variable: &str) -> Option<VariableRef> {
+        let files: Vec<&Model> = (0..self.parts.len()).map(|k| self.model(k)).collect();
+        find_variable_in(&files, variable)
+    }
+
+    /// A variable's value (its own units) as of the evaluation that filled `detail`.
+    pub fn value(&self, detail: &DavemlDetail, (model, slot): VariableRef) -> f64 {
+        let (workspaces, local) = match self.parts[model] {
+            Part::Law(l) => (detail.scratch.workspaces(), l),
+            Part::Plant(p) => (detail.inner.workspaces(), p),
+        };
+        // A record not evaluated yet has no workspaces.
+        workspaces.get(local).map_or(f64::NAN, |w| w.get(slot))
+    }
+
     /// What the file says about a variable.
     pub fn variable(&self, (model, slot): VariableRef) -> &VariableInfo {
         &self.model(model).variables()[slot]
