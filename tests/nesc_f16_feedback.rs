@@ -71,6 +71,30 @@ fn feedback_block_on_a_daveml_vehicle_equals_the_same_damper_in_the_control_law(
     let law = fly(&nesc, "law", &in_law);
     let plain = fly(&nesc, "plain", &case);
 
+    // The block's output is a CSV column: the gain times the yaw rate relative to the air
+    // (the Earth rate removed), close to the inertial yaw rate column.
+    let damper = block
+        .names
+        .iter()
+        .position(|n| n == "feedback.yaw_damper")
+        .unwrap();
+    let r = block
+        .names
+        .iter()
+        .position(|n| n == "bodyAngularRateWrtEi_deg_s_Yaw")
+        .unwrap();
+    for row in &block.rows {
+        assert!(
+            (row[damper] - GAIN * row[r]).abs() < 0.01,
+            "{} vs {}",
+            row[damper],
+            row[r]
+        );
+    }
+    let block = CaseTable {
+        names: block.names[..damper].to_vec(),
+        rows: block.rows.iter().map(|r| r[..damper].to_vec()).collect(),
+    };
     let (same, column) = worst(&block, &law);
     assert!(same < 1e-10, "block vs law differ by {same:e} in {column}");
     let (effect, column) = worst(&block, &plain);

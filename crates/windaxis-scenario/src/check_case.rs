@@ -29,6 +29,7 @@ use crate::daveml_scenario::{
     CaseInitial, DavemlScenario, GeodeticInitial, InitialVelocity, VariableRole,
 };
 use crate::daveml_trim::{TrimError, TrimResult, trim_case, trim_state};
+use crate::feedback_file::FEEDBACK_SIGNAL_PREFIX;
 use crate::nesc::Table;
 use crate::run::{StopReason, log_decimation};
 use crate::scenario::Integrator;
@@ -478,6 +479,13 @@ pub fn case_table(
     let vehicle = &case.dynamics.load_model.inner;
     let mut columns = nesc_columns(&earth);
     columns.extend(case.logged.iter().map(|(column, _)| column.clone()));
+    columns.extend(
+        s.feedback
+            .names
+            .iter()
+            .map(|n| format!("{FEEDBACK_SIGNAL_PREFIX}{n}")),
+    );
+    let blocks = s.feedback.names.len();
     let mut table = Table::new(columns);
     let mut row = Vec::with_capacity(table.columns.len());
     let end = fly_case(s, case, interrupt, &mut |t, x, r| {
@@ -487,6 +495,7 @@ pub fn case_table(
                 .iter()
                 .map(|&(_, v)| vehicle.value(&r.detail.inner, v)),
         );
+        row.extend_from_slice(&r.detail.controller.values[..blocks]);
         table.push_row(t, &row);
         log(&state_sample(case, t, x, r))
     });
