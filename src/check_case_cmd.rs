@@ -82,8 +82,15 @@ pub fn fly(
         description: format!("DAVE-ML vehicle: {}", file_list(s)),
     });
     let interrupt = crate::scenario_cmd::interrupt_flag();
-    let (table, end) = case_table(s, case, &interrupt, &mut |sample| {
-        log.log_state(run, sample).map_err(|e| e.to_string())
+    let blocks = &s.feedback.names;
+    let (table, end) = case_table(s, case, &interrupt, &mut |sample, record| {
+        log.log_state(run, sample).map_err(|e| e.to_string())?;
+        if !blocks.is_empty() {
+            let values = &record.detail.controller.values[..blocks.len()];
+            log.log_feedback(run, record.time_s, blocks, values)
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
     });
     log.finish().map_err(io)?;
     Ok((table, end.reason))

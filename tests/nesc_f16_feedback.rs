@@ -91,6 +91,11 @@ fn feedback_block_on_a_daveml_vehicle_equals_the_same_damper_in_the_control_law(
             row[r]
         );
     }
+    let mcap = std::fs::read(scratch("nesc-feedback", "block.mcap")).unwrap();
+    assert!(
+        mcap.windows(16).any(|w| w == b"/daveml/feedback"),
+        "no feedback topic in the MCAP"
+    );
     let block = CaseTable {
         names: block.names[..damper].to_vec(),
         rows: block.rows.iter().map(|r| r[..damper].to_vec()).collect(),

@@ -473,7 +473,7 @@ pub fn case_table(
     s: &DavemlScenario,
     case: &PreparedCase,
     interrupt: &AtomicBool,
-    log: &mut dyn FnMut(&StateSample) -> Result<(), String>,
+    log: &mut dyn FnMut(&StateSample, &CaseRecord) -> Result<(), String>,
 ) -> (Table, CaseEnd) {
     let earth = s.earth;
     let vehicle = &case.dynamics.load_model.inner;
@@ -497,7 +497,7 @@ pub fn case_table(
         );
         row.extend_from_slice(&r.detail.controller.values[..blocks]);
         table.push_row(t, &row);
-        log(&state_sample(case, t, x, r))
+        log(&state_sample(case, t, x, r), r)
     });
     (table, end)
 }
