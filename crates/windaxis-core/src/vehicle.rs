@@ -12,7 +12,6 @@ use nalgebra::{Matrix2, Vector2, Vector3};
 use crate::STANDARD_GRAVITY_MPS2;
 use crate::airdata::{AirData, body_minus_wind_rate};
 use crate::atmosphere::Atmosphere;
-use crate::attitude::euler_from_matrix;
 use crate::dynamics::{Dynamics, check_finite_derivative, check_finite_state};
 use crate::earth::{EarthModel, Navigation};
 use crate::error::ModelError;
@@ -336,7 +335,7 @@ where
             record.time_s = t_s;
             record.navigation = nav;
             if purpose == Evaluation::Sample || self.euler_every_evaluation {
-                record.euler = euler_from_matrix(&nav.body_from_ned.transpose());
+                record.euler = nav.euler();
             }
             record.air = air;
             record.alpha_dot_rps = ab.x;

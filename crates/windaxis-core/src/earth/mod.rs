@@ -12,7 +12,7 @@ use nalgebra::{Matrix3, Vector3};
 
 pub use round::{RatesRelativeTo, RoundEarth};
 
-use crate::attitude::body_to_reference;
+use crate::attitude::{EulerAngles, body_to_reference, euler_from_matrix};
 use crate::gravity::Gravity;
 use crate::state::RigidBodyState;
 
@@ -41,6 +41,14 @@ pub struct Navigation {
     pub gravity_body_mps2: Vector3<f64>,
     /// |gravitation|, m/s².
     pub gravity_magnitude_mps2: f64,
+}
+
+impl Navigation {
+    /// 3-2-1 Euler angles of the body relative to local NED.
+    #[inline]
+    pub fn euler(&self) -> EulerAngles {
+        euler_from_matrix(&self.body_from_ned.transpose())
+    }
 }
 
 /// Time derivatives of position and velocity slots.

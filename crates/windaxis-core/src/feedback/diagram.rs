@@ -484,7 +484,7 @@ impl<C> Controller<C> for BlockDiagram {
             return Ok(());
         }
         let euler = if self.needs_euler {
-            source.euler()
+            source.flight.navigation.euler()
         } else {
             Default::default()
         };

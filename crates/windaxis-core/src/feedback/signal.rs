@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 
-use crate::attitude::{EulerAngles, euler_from_matrix};
+use crate::attitude::EulerAngles;
 use crate::vehicle::FlightCondition;
 
 /// A signal a controller may read.
@@ -101,12 +101,4 @@ pub struct SignalSource<'a> {
     /// solved (the provisional evaluation before the α̇/β̇ solve, see
     /// [`crate::feedback::Controlled`]); the final evaluation has the solved value.
     pub load_factor_body: Vector3<f64>,
-}
-
-impl SignalSource<'_> {
-    /// The Euler angles of the body relative to local NED.
-    #[inline]
-    pub fn euler(&self) -> EulerAngles {
-        euler_from_matrix(&self.flight.navigation.body_from_ned.transpose())
-    }
 }

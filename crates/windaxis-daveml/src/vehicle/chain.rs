@@ -2,7 +2,7 @@
 //! variable is fed (from an earlier file's output, a simulator signal, or a control law's
 //! command), the scenario's time signals are added, and the files are evaluated in order.
 
-use windaxis_core::attitude::{EulerAngles, euler_from_matrix};
+use windaxis_core::attitude::EulerAngles;
 use windaxis_core::error::ModelError;
 use windaxis_core::vehicle::FlightCondition;
 
@@ -196,7 +196,7 @@ impl Chain {
     ) -> Result<(), ModelError> {
         // Once per evaluation, however many files read the angles.
         let euler = if self.reads_euler {
-            euler_from_matrix(&flight.navigation.body_from_ned.transpose())
+            flight.navigation.euler()
         } else {
             EulerAngles::default()
         };
