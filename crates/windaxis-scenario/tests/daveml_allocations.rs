@@ -6,9 +6,11 @@
 //! $WINDAXIS_NESC_DIR (default ../shared/nesc beside the repository); skipped with a message
 //! when that is absent, failing under $CI.
 
+mod common;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use windaxis_core::dynamics::Dynamics;
 use windaxis_core::integrate::fixed::rk4_step;
@@ -43,29 +45,11 @@ fn allocations() -> usize {
     ALLOCATIONS.with(Cell::get)
 }
 
-fn nesc_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("WINDAXIS_NESC_DIR").map_or_else(
-        || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/nesc"),
-        PathBuf::from,
-    );
-    if dir.join("models").is_dir() {
-        return Some(dir.canonicalize().unwrap());
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "NESC models not found at {} (set WINDAXIS_NESC_DIR); CI must have them",
-        dir.display()
-    );
-    eprintln!(
-        "\n*** SKIPPED: NESC models not found at {} (set WINDAXIS_NESC_DIR) ***\n",
-        dir.display()
-    );
-    None
-}
-
 #[test]
 fn closed_loop_f16_step_does_not_allocate() {
-    let Some(dir) = nesc_dir() else { return };
+    let Some(dir) = common::nesc_dir() else {
+        return;
+    };
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let text = std::fs::read_to_string(
         root.join("scenarios/nesc/atmos_13p1_subsonic_altitude_change_f16.toml"),

@@ -7,6 +7,8 @@
 //! DAVE-ML paths made absolute in $WINDAXIS_NESC_DIR (default ../shared/nesc beside the
 //! repository); when that is absent the tests are skipped with a message, or fail when $CI is set.
 
+mod common;
+
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
 
@@ -16,29 +18,9 @@ use windaxis_scenario::{FileError, Scenario, parse_scenario};
 
 const DEG: f64 = PI / 180.0;
 
-fn nesc_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("WINDAXIS_NESC_DIR").map_or_else(
-        || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/nesc"),
-        PathBuf::from,
-    );
-    if dir.join("models").is_dir() {
-        return Some(dir.canonicalize().unwrap());
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "NESC models not found at {} (set WINDAXIS_NESC_DIR); CI must have them",
-        dir.display()
-    );
-    eprintln!(
-        "\n*** SKIPPED: NESC models not found at {} (set WINDAXIS_NESC_DIR) ***\n",
-        dir.display()
-    );
-    None
-}
-
 /// Case 13.1 with `inputs` in place of its `[[vehicle.inputs]]`, written to a scratch file.
 fn vehicle_scenario(name: &str, inputs: &str) -> Option<(PathBuf, String)> {
-    let nesc = nesc_dir()?;
+    let nesc = common::nesc_dir()?;
     let template = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../scenarios/nesc/atmos_13p1_subsonic_altitude_change_f16.toml"),
