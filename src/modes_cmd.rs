@@ -212,7 +212,13 @@ pub fn run(
     if let Some(dir) = csv_dir {
         crate::outputs::Plan::new()
             .input("the aircraft or scenario file", path)
-            .output("--csv-dir", dir, crate::outputs::Kind::Dir)
+            .output(
+                "--csv-dir",
+                dir,
+                crate::outputs::Kind::Dir {
+                    writes: |name| name.ends_with("_A.csv") || name.ends_with("_B.csv"),
+                },
+            )
             .check()?;
     }
     let analyses = model

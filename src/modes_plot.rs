@@ -335,6 +335,24 @@ fn draw<DB: DrawingBackend>(
     root.present().map_err(e)
 }
 
+/// Whether [`write_all`] may write a file of this name: `<figure stem>[_<k>].png|svg`.
+pub fn writes(name: &str) -> bool {
+    let Some(base) = name
+        .strip_suffix(".png")
+        .or_else(|| name.strip_suffix(".svg"))
+    else {
+        return false;
+    };
+    figures().iter().any(|f| {
+        base.strip_prefix(f.stem).is_some_and(|rest| {
+            rest.is_empty()
+                || rest
+                    .strip_prefix('_')
+                    .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+        })
+    })
+}
+
 /// Writes every figure (PNG and SVG) into `dir`; returns the files written.
 pub fn write_all(dir: &Path, sweeps: &[Sweep], points: &[Point]) -> Result<Vec<PathBuf>, Failure> {
     register_font()?;

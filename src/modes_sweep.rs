@@ -548,7 +548,13 @@ pub fn run(
         plan.output("--csv", p, crate::outputs::Kind::File);
     }
     if let Some(dir) = plot_dir {
-        plan.output("--plot-dir", dir, crate::outputs::Kind::Dir);
+        plan.output(
+            "--plot-dir",
+            dir,
+            crate::outputs::Kind::Dir {
+                writes: crate::modes_plot::writes,
+            },
+        );
     }
     plan.check()?;
     let sweeps = sweeps

@@ -1,10 +1,10 @@
 //! Every command's outputs, checked before any work starts (docs: README "Outputs"): an output
 //! is never one of the command's inputs (the same file after resolving links: the scenario, its
 //! aircraft file, its DAVE-ML files, a sweep file, references, shard tables), never the same
-//! path as another output, never a directory (unless it is a directory output); a missing
-//! parent directory is created and must then be writable. Devices and FIFOs are written in
-//! place (the writers never rename onto them). A refusal is bad input: exit 2, naming the path
-//! and the reason.
+//! path as another output, never a directory (unless it is a directory output, whose files are
+//! checked by the names it may write); a missing parent directory is created and must then be
+//! writable. Devices and FIFOs are written in place (the writers never rename onto them). A
+//! refusal is bad input: exit 2, naming the path and the reason.
 
 use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
@@ -12,14 +12,15 @@ use std::path::{Path, PathBuf};
 use crate::Failure;
 
 /// What a command writes at a path.
-#[derive(Clone, Copy, PartialEq, Eq)]
+#[derive(Clone, Copy)]
 pub enum Kind {
     /// A file written to `<path>.tmp` and renamed (or in place when it is a device or FIFO).
     File,
     /// A file written in place (opened and truncated).
     FileInPlace,
-    /// A directory the command writes files into (created when missing).
-    Dir,
+    /// A directory the command writes files into (created when missing); `writes` tells which
+    /// file names it may write there, so that each of them is checked like a file output.
+    Dir { writes: fn(&str) -> bool },
 }
 
 /// The inputs and outputs of one command.
@@ -53,6 +54,14 @@ fn resolved(path: &Path) -> PathBuf {
         }
     }
     out
+}
+
+/// The directory a file is created in (`.` for a bare file name).
+fn parent_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
 }
 
 fn tmp_of(path: &Path) -> PathBuf {
@@ -134,7 +143,7 @@ impl Plan {
             }
             let meta = std::fs::metadata(path).ok();
             match kind {
-                Kind::Dir => {
+                Kind::Dir { writes } => {
                     if meta.as_ref().is_some_and(|m| !m.is_dir()) {
                         return Err(refuse(
                             path,
@@ -145,6 +154,7 @@ impl Plan {
                         refuse(path, format!("{role}: cannot create the directory: {e}"))
                     })?;
                     writable_dir(path, role)?;
+                    self.check_files_inside(i, path, *writes, &is_input)?;
                     continue;
                 }
                 Kind::File | Kind::FileInPlace => {
@@ -157,7 +167,7 @@ impl Plan {
             if meta.as_ref().is_some_and(|m| !m.is_file()) {
                 continue;
             }
-            if *kind == Kind::File {
+            if matches!(kind, Kind::File) {
                 let tmp = tmp_of(path);
                 if let Some(why) = is_input(&tmp) {
                     return Err(refuse(
@@ -175,10 +185,7 @@ impl Plan {
                     ));
                 }
             }
-            let dir = match path.parent() {
-                Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-                _ => PathBuf::from("."),
-            };
+            let dir = parent_of(path);
             if std::fs::metadata(&dir).is_ok_and(|m| !m.is_dir()) {
                 return Err(refuse(
                     path,
@@ -197,6 +204,63 @@ impl Plan {
                     format!("{role}: its directory {} is not writable", dir.display()),
                 )
             })?;
+        }
+        Ok(())
+    }
+
+    /// The files the directory output `i` may write into `dir`: none may be an input (an
+    /// existing entry of that name, a link to an input included), a directory, or another
+    /// output of the command.
+    fn check_files_inside(
+        &self,
+        i: usize,
+        dir: &Path,
+        writes: fn(&str) -> bool,
+        is_input: &dyn Fn(&Path) -> Option<String>,
+    ) -> Result<(), Failure> {
+        let role = &self.outputs[i].0;
+        let entries = std::fs::read_dir(dir)
+            .map_err(|e| refuse(dir, format!("{role}: cannot list the directory: {e}")))?;
+        for entry in entries.flatten() {
+            if !entry.file_name().to_str().is_some_and(writes) {
+                continue;
+            }
+            let file = entry.path();
+            if let Some(why) = is_input(&file) {
+                return Err(refuse(
+                    &file,
+                    format!(
+                        "{role} may write a file of this name into {}: {why}",
+                        dir.display()
+                    ),
+                ));
+            }
+            if std::fs::metadata(&file).is_ok_and(|m| m.is_dir()) {
+                return Err(refuse(
+                    &file,
+                    format!(
+                        "{role} may write a file of this name into {}, and it is a directory",
+                        dir.display()
+                    ),
+                ));
+            }
+        }
+        let dir_spelled = resolved(dir);
+        for (j, (other_role, other, _)) in self.outputs.iter().enumerate() {
+            let inside = other
+                .file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(writes)
+                && resolved(&parent_of(other)) == dir_spelled;
+            if j != i && inside {
+                return Err(refuse(
+                    other,
+                    format!(
+                        "{other_role} has a name {role} may write into {}: one could overwrite the other",
+                        dir.display()
+                    ),
+                ));
+            }
         }
         Ok(())
     }
@@ -322,7 +386,11 @@ mod tests {
         assert!(m.contains("it is a directory"), "{m}");
         let file = d.join("plain");
         std::fs::write(&file, "").unwrap();
-        let m = message(Plan::new().output("--plot-dir", &file, Kind::Dir).check());
+        let m = message(
+            Plan::new()
+                .output("--plot-dir", &file, Kind::Dir { writes: |_| true })
+                .check(),
+        );
         assert!(m.contains("not a directory"), "{m}");
         let m = message(
             Plan::new()

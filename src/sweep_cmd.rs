@@ -296,7 +296,17 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         plan.input("the sweep file", f);
     }
     if let Some(dir) = &a.mcap_dir {
-        plan.output("--mcap-dir", dir, Kind::Dir);
+        // The campaign's per-run logs, `run_<index>_<model>.mcap`, written through `.tmp`.
+        plan.output(
+            "--mcap-dir",
+            dir,
+            Kind::Dir {
+                writes: |name| {
+                    name.starts_with("run_")
+                        && (name.ends_with(".mcap") || name.ends_with(".mcap.tmp"))
+                },
+            },
+        );
     }
     plan.check()?;
     let identity = CampaignIdentity::of(&c, &s);

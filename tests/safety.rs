@@ -139,6 +139,100 @@ fn outputs_that_are_inputs_are_refused_before_anything_is_written() {
     );
 }
 
+/// `--csv-dir`, `--plot-dir` and `--mcap-dir` write files of known names: each is checked like a
+/// file output (never an input through a link or a hard link, never a directory, never another
+/// output of the command).
+#[test]
+fn files_written_into_output_directories_are_checked_like_outputs() {
+    let d = dir("inside");
+    let (scenario, aircraft) = scenario_in(&d, SHORT, "");
+    let s_text = std::fs::read_to_string(&scenario).unwrap();
+    let a_text = std::fs::read_to_string(&aircraft).unwrap();
+    let keep = [
+        (scenario.as_path(), s_text.as_str()),
+        (aircraft.as_path(), a_text.as_str()),
+    ];
+    let sub = |name: &str| {
+        let p = d.join(name);
+        std::fs::create_dir_all(&p).unwrap();
+        p
+    };
+    // modes --csv-dir writes <model>_A.csv: here a symbolic link to the aircraft file.
+    let csv_dir = sub("matrices");
+    let link = csv_dir.join("corrected_A.csv");
+    std::os::unix::fs::symlink(&aircraft, &link).unwrap();
+    let o = run(args!("modes", &aircraft, "--csv-dir", &csv_dir));
+    assert_refused(&o, &link, "it is the aircraft or scenario file", &keep);
+    // modes --plot-dir writes <figure>[_k].svg: a hard link to the aircraft file, then a directory.
+    let plots = sub("plots");
+    let hard = plots.join("spiral_2.svg");
+    std::fs::hard_link(&aircraft, &hard).unwrap();
+    let sweep = [
+        "--sweep",
+        "initial.airspeed_mps=50:60:2",
+        "--sweep",
+        "initial.altitude_m=0:1000:2",
+    ];
+    let modes_plots = |extra: &[&std::ffi::OsStr]| {
+        let mut a: Vec<&std::ffi::OsStr> = vec!["modes".as_ref(), aircraft.as_ref()];
+        a.extend(sweep.iter().map(std::ffi::OsStr::new));
+        a.extend(["--plot-dir".as_ref(), plots.as_os_str()]);
+        a.extend(extra);
+        run(&a)
+    };
+    assert_refused(&modes_plots(&[]), &hard, "an input of this command", &keep);
+    std::fs::remove_file(&hard).unwrap();
+    std::fs::create_dir(plots.join("roll.png")).unwrap();
+    assert_refused(
+        &modes_plots(&[]),
+        &plots.join("roll.png"),
+        "it is a directory",
+        &keep,
+    );
+    std::fs::remove_dir(plots.join("roll.png")).unwrap();
+    // --csv at a name --plot-dir writes.
+    let clash = plots.join("phugoid_1.png");
+    let o = modes_plots(args!("--csv", &clash));
+    assert_refused(&o, &clash, "one could overwrite the other", &keep);
+    assert_eq!(
+        std::fs::read_dir(&plots).unwrap().count(),
+        0,
+        "nothing written"
+    );
+    // sweep --mcap-dir writes run_<index>_<model>.mcap through .tmp.
+    let mcaps = sub("mcaps");
+    let tmp_link = mcaps.join("run_000001_corrected.mcap.tmp");
+    std::os::unix::fs::symlink(&scenario, &tmp_link).unwrap();
+    let table = d.join("table.csv");
+    let o = run(args!(
+        "sweep",
+        &scenario,
+        "--sweep",
+        "initial.airspeed_mps=50:60:2",
+        "--mcap-dir",
+        &mcaps,
+        "-o",
+        &table
+    ));
+    assert_refused(&o, &tmp_link, "it is the scenario", &keep);
+    assert!(!table.exists(), "refused before the sweep");
+    // With the directory clean the same sweep writes its logs: 2 points × 2 model sets (the
+    // default pair, corrected and common-practice).
+    std::fs::remove_file(&tmp_link).unwrap();
+    let o = run(args!(
+        "sweep",
+        &scenario,
+        "--sweep",
+        "initial.airspeed_mps=50:60:2",
+        "--mcap-dir",
+        &mcaps,
+        "-o",
+        &table
+    ));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_dir(&mcaps).unwrap().count(), 4);
+}
+
 #[test]
 fn two_outputs_at_one_path_and_directories_are_refused_at_once() {
     let d = dir("same");
