@@ -639,6 +639,59 @@ fn an_impossible_trim_exits_2_in_trim_too() {
     );
 }
 
+/// A DAVE-ML trim that fails is refused at the scenario's `[initial] mode = "trim"` (line 21,
+/// column 8 of the shipped NESC case 11) in both ways it can fail: no balance (the F-16 with
+/// only its elevator adjusted cannot cancel u̇), and a balance only where the files hold their
+/// tables (at 30 ft/s it "hovers" at α 88.7°, beyond F16_aero.dml's α breakpoints −10 … 45 deg
+/// and with the elevator beyond its −24 … 24 deg).
+#[test]
+fn a_daveml_trim_failure_is_reported_at_its_condition() {
+    let Some(nesc) = common::nesc_dir() else {
+        return;
+    };
+    let d = dir("daveml_trim");
+    let case = std::fs::read_to_string(
+        root().join("scenarios/nesc/atmos_11_trim_check_subsonic_f16.toml"),
+    )
+    .unwrap();
+    assert_eq!(case.lines().nth(20), Some("mode = \"trim\""), "line 21");
+    let fly = |name: &str, text: String| {
+        let scenario = d.join(name);
+        std::fs::write(&scenario, text).unwrap();
+        let o = windaxis()
+            .env("WINDAXIS_NESC_DIR", &nesc)
+            .args(args!("run", &scenario, "-o", &d.join("x.mcap")))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let err = fly(
+        "elevator_only.toml",
+        case.replace(
+            "adjust = [\"elevatorDeflection\", \"powerLeverAngle\"]",
+            "adjust = [\"elevatorDeflection\"]",
+        ),
+    );
+    assert!(
+        err.contains("elevator_only.toml:21:8: initial.mode: no trim: the residual stalled"),
+        "{err}"
+    );
+    let err = fly(
+        "slow.toml",
+        case.replace("airspeed_fps = 565.685424949238", "airspeed_fps = 30.0"),
+    );
+    for expected in [
+        "slow.toml:21:8: initial.mode: no trim within the vehicle's data",
+        "angleOfAttack = 88.7",
+        "outside -10 … 45 deg",
+        "elevatorDeflection = -40.6",
+        "outside -24 … 24 deg",
+    ] {
+        assert!(err.contains(expected), "`{expected}` in {err}");
+    }
+}
+
 /// A reader that closes stdout early (`| head -1`) ends the program quietly with exit 0.
 #[test]
 fn a_closed_stdout_ends_quietly() {

@@ -65,6 +65,7 @@ mod eval;
 mod expr;
 mod interp;
 mod parse;
+mod ranges;
 pub mod units;
 pub mod vehicle;
 
@@ -72,6 +73,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 pub use error::{DavemlError, EvalError, IdKind, Location};
+pub use ranges::HeldInput;
 
 use compile::Compiled;
 use eval::Fault;

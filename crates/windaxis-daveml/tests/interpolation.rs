@@ -274,3 +274,46 @@ fn variable_limits() {
     m.evaluate(&mut ws).unwrap();
     assert_eq!(ws.get(v), 8.0); // 9 limited to 8
 }
+
+/// `Model::data_range` and `held_inputs`: where the tables stop responding to an input (the
+/// DAVE-ML semantics above: held outside the breakpoints unless extrapolated, limited by
+/// `min`/`max`), hand-derived from the breakpoints [0, 10] and [0, 2].
+#[test]
+fn the_data_range_is_where_the_tables_respond() {
+    let m = bilinear("", "");
+    let (sx, sy) = (
+        m.slot_by_var_id("x").unwrap(),
+        m.slot_by_var_id("y").unwrap(),
+    );
+    assert_eq!(m.data_range(sx), (0.0, 10.0));
+    assert_eq!(m.data_range(sy), (0.0, 2.0));
+    // Extrapolated above, with a max limit: responds up to the limit; held below 0.
+    let m = bilinear(r#"extrapolate="max" max="25""#, r#"extrapolate="both""#);
+    assert_eq!(m.data_range(sx), (0.0, 25.0));
+    assert_eq!(m.data_range(sy), (f64::NEG_INFINITY, f64::INFINITY));
+    // A min limit inside the breakpoints narrows the range.
+    let m = bilinear(r#"min="2""#, "");
+    assert_eq!(m.data_range(sx), (2.0, 10.0));
+    // An input no table reads is never held.
+    assert_eq!(
+        m.data_range(m.slot_by_var_id("z").unwrap()),
+        (f64::NEG_INFINITY, f64::INFINITY)
+    );
+    let held = |x: f64, y: f64| {
+        let m = bilinear("", "");
+        let mut ws = m.workspace();
+        ws.set(sx, x);
+        ws.set(sy, y);
+        m.evaluate(&mut ws).unwrap();
+        m.held_inputs(&ws)
+            .into_iter()
+            .map(|h| (h.slot, h.value, h.lo, h.hi))
+            .collect::<Vec<_>>()
+    };
+    assert!(held(10.0, 0.0).is_empty(), "the end breakpoints are inside");
+    assert_eq!(held(12.0, 1.0), vec![(sx, 12.0, 0.0, 10.0)]);
+    assert_eq!(
+        held(-1.0, 3.0),
+        vec![(sx, -1.0, 0.0, 10.0), (sy, 3.0, 0.0, 2.0)]
+    );
+}

@@ -272,7 +272,7 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
                     TrimError::UnknownVariable(n) => {
                         s.sites.error(VariableRole::Adjust, n, e.to_string())
                     }
-                    _ => None,
+                    _ => s.sites.trim_error(e.to_string()),
                 };
                 site.map_or_else(
                     || format!("{}: trim: {e}", s.path.display()),

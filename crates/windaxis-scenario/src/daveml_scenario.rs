@@ -181,14 +181,26 @@ pub enum VariableRole {
     FeedStart,
 }
 
-/// Where a scenario names DAVE-ML variables: a name that turns out unknown or computed once the
-/// files are wired is reported at its key (FILE:LINE:COL: FIELD: REASON).
+/// Where a scenario names DAVE-ML variables and asks for a trim: a name that turns out unknown or
+/// computed once the files are wired, or a trim that fails, is reported at its key
+/// (FILE:LINE:COL: FIELD: REASON).
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct VariableSites(Vec<(VariableRole, String, FileError)>);
+pub struct VariableSites {
+    variables: Vec<(VariableRole, String, FileError)>,
+    /// `[initial] mode = "trim"`: where the trim condition is stated.
+    trim_condition: Option<FileError>,
+}
 
 impl VariableSites {
     fn add(&mut self, role: VariableRole, name: &str, site: FileError) {
-        self.0.push((role, name.to_owned(), site));
+        self.variables.push((role, name.to_owned(), site));
+    }
+
+    /// The error `reason` at the scenario's trim condition (`initial.mode`).
+    pub fn trim_error(&self, reason: impl Into<String>) -> Option<FileError> {
+        self.trim_condition
+            .as_ref()
+            .map(|site| site.clone().with_reason(reason.into()))
     }
 
     /// The error `reason` at the first place `name` is named in `role`.
@@ -198,7 +210,7 @@ impl VariableSites {
         name: &str,
         reason: impl Into<String>,
     ) -> Option<FileError> {
-        self.0
+        self.variables
             .iter()
             .find(|(r, n, _)| *r == role && n == name)
             .map(|(_, _, site)| site.clone().with_reason(reason.into()))
@@ -726,6 +738,9 @@ fn validate_initial(
         for (i, a) in trim.get_ref().adjust.get_ref().iter().enumerate() {
             let site = tat.err(&format!("adjust[{i}]"), a.span(), "");
             sites.add(VariableRole::Adjust, a.get_ref(), site);
+        }
+        if let Some(mode) = &r.mode {
+            sites.trim_condition = Some(at.err("mode", mode.span(), ""));
         }
         let residuals = match &trim.get_ref().zero {
             Some(z) => name_of(

@@ -23,7 +23,9 @@ use windaxis_core::error::ModelError;
 use windaxis_core::record::Evaluation;
 use windaxis_core::state::{ANGULAR_RATE, RigidBodyState};
 
-use crate::check_case::{CASE_STATES, CaseDynamics, initial_rigid};
+use windaxis_daveml::vehicle::VariableRef;
+
+use crate::check_case::{CASE_STATES, CaseDynamics, CaseRecord, initial_rigid};
 use crate::daveml_scenario::{GeodeticInitial, InitialVelocity, TrimCondition};
 
 /// Residual norm at which the trim is converged, m/s².
@@ -61,6 +63,10 @@ pub enum TrimError {
         alpha_deg: f64,
         adjusted: String,
     },
+    #[error(
+        "no trim within the vehicle's data: the balance found (α = {alpha_deg:.4}°) puts {held}, where the files hold their tables at the end value or limit the variable: it is a property of that hold, not of the data (the condition is outside the envelope the files describe)"
+    )]
+    OutsideData { alpha_deg: f64, held: String },
 }
 
 /// The initial state of the trim condition at angle of attack α, given the wind there.
@@ -94,6 +100,15 @@ fn residual(
     t: &TrimCondition,
     alpha_rad: f64,
 ) -> Result<([f64; 6], GeodeticInitial), ModelError> {
+    evaluated(d, t, alpha_rad).map(|(r, init, _)| (r, init))
+}
+
+/// The residual, the initial state and the record of the evaluation at α.
+fn evaluated(
+    d: &CaseDynamics,
+    t: &TrimCondition,
+    alpha_rad: f64,
+) -> Result<([f64; 6], GeodeticInitial, CaseRecord), ModelError> {
     let env = &d.environment;
     let wind = env
         .wind
@@ -121,7 +136,54 @@ fn residual(
             dx[ANGULAR_RATE + 2],
         ],
         init,
+        record,
     ))
+}
+
+/// The trim's unknowns (α, fed to the files as `angleOfAttack`, and the adjusted variables)
+/// where a file holds its tables or limits the variable: each as "name = value units outside
+/// lo … hi units (file)".
+fn held_unknowns(
+    d: &CaseDynamics,
+    t: &TrimCondition,
+    slots: &[VariableRef],
+    record: &CaseRecord,
+) -> Vec<String> {
+    let vehicle = &d.load_model.inner;
+    let describe = |v: VariableRef, value: f64, lo: f64, hi: f64| {
+        let info = vehicle.variable(v);
+        format!(
+            "{} = {value:.4} {u} outside {lo} … {hi} {u} ({})",
+            info.name,
+            vehicle.model(v.0).source_name(),
+            u = info.units
+        )
+    };
+    let is_unknown = |v: VariableRef| {
+        let name = &vehicle.variable(v).name;
+        name == "angleOfAttack"
+            || slots.contains(&v)
+            || slots.iter().any(|&s| &vehicle.variable(s).name == name)
+    };
+    let mut held: Vec<String> = vehicle
+        .held_inputs(&record.detail.inner)
+        .into_iter()
+        .filter(|(v, _)| is_unknown(*v))
+        .map(|(v, h)| describe(v, h.value, h.lo, h.hi))
+        .collect();
+    // An adjusted variable's own minValue/maxValue: the file clamps what the trim sets.
+    for (&v, name) in slots.iter().zip(&t.adjust) {
+        let info = vehicle.variable(v);
+        let value = vehicle.constant(v);
+        let (lo, hi) = (
+            info.min_value.unwrap_or(f64::NEG_INFINITY),
+            info.max_value.unwrap_or(f64::INFINITY),
+        );
+        if !(lo..=hi).contains(&value) && !held.iter().any(|h| h.starts_with(name.as_str())) {
+            held.push(describe(v, value, lo, hi));
+        }
+    }
+    held
 }
 
 /// Which accelerations the trim zeroes.
@@ -274,7 +336,7 @@ pub fn trim_case(d: &mut CaseDynamics, t: &TrimCondition) -> Result<TrimResult, 
         }
     };
     set_all(d, &slots, &u);
-    let (r, initial) = residual(d, t, u[0])?;
+    let (r, initial, record) = evaluated(d, t, u[0])?;
     let adjusted: Vec<(String, f64, String)> = t
         .adjust
         .iter()
@@ -298,6 +360,13 @@ pub fn trim_case(d: &mut CaseDynamics, t: &TrimCondition) -> Result<TrimResult, 
                 .map(|(n, v, u)| format!("{n} = {v} {u}"))
                 .collect::<Vec<_>>()
                 .join(", "),
+        });
+    }
+    let held = held_unknowns(d, t, &slots, &record);
+    if !held.is_empty() {
+        return Err(TrimError::OutsideData {
+            alpha_deg: u[0].to_degrees(),
+            held: held.join("; "),
         });
     }
     Ok(TrimResult {

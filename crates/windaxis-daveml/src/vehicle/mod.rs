@@ -34,7 +34,7 @@ use windaxis_core::vehicle::{
     FlightCondition, LinearizedLoads, LoadModel, Loads, RateDotDependence,
 };
 
-use crate::{Model, VariableInfo, Workspace};
+use crate::{HeldInput, Model, VariableInfo, Workspace};
 use chain::{Chain, Driven, Feed, Source, Tap};
 
 mod chain;
@@ -458,6 +458,24 @@ impl DavemlVehicle {
         };
         // A record not evaluated yet has no workspaces.
         workspaces.get(local).map_or(f64::NAN, |w| w.get(slot))
+    }
+
+    /// Every file's table inputs that the evaluation which filled `detail` found where the
+    /// file holds its tables ([`Model::held_inputs`]), in the scenario's file order.
+    pub fn held_inputs(&self, detail: &DavemlDetail) -> Vec<(VariableRef, HeldInput)> {
+        (0..self.parts.len())
+            .flat_map(|model| {
+                let workspace = match self.parts[model] {
+                    Part::Law(l) => detail.scratch.workspaces().get(l),
+                    Part::Plant(p) => detail.inner.workspaces().get(p),
+                };
+                workspace
+                    .map(|ws| self.model(model).held_inputs(ws))
+                    .unwrap_or_default()
+                    .into_iter()
+                    .map(move |h| ((model, h.slot), h))
+            })
+            .collect()
     }
 
     /// What the file says about a variable.
