@@ -126,10 +126,19 @@ fn write_table(table: &Table, path: &Path) -> Result<(), Failure> {
 }
 
 /// `windaxis validate` of a DAVE-ML vehicle scenario: files loaded and wired, trim solved.
+/// The case ready to fly, its step warning printed.
+fn prepared(s: &DavemlScenario) -> Result<PreparedCase, Failure> {
+    let case = prepare_case(s).map_err(Failure::input)?;
+    if let Some(w) = &case.step_warning {
+        eprintln!("warning: {}: {w}", s.path.display());
+    }
+    Ok(case)
+}
+
 pub fn validate(path: &Path) -> Result<(), Failure> {
     let s = load(path)?;
     note_missing_reference(&s);
-    let case = prepare_case(&s).map_err(Failure::input)?;
+    let case = prepared(&s)?;
     println!(
         "{}: valid — DAVE-ML vehicle of {} file(s), {} s, {} reference(s)",
         s.path.display(),
@@ -156,7 +165,7 @@ pub fn run(path: &Path, mcap: Option<PathBuf>, csv: Option<PathBuf>) -> Result<(
         .unwrap_or_else(|| default_output(&s, "mcap"));
     let csv = csv.or(s.output.csv.clone());
     check_outputs(&s, &[], &mcap, csv.as_deref())?;
-    let case = prepare_case(&s).map_err(Failure::input)?;
+    let case = prepared(&s)?;
     let (table, reason) = fly(&s, &case, &mcap)?;
     if let Some(csv) = csv {
         write_table(&table, &csv)?;
@@ -230,7 +239,7 @@ pub fn check_case(
         .or(s.output.csv.clone())
         .unwrap_or_else(|| default_output(&s, "csv"));
     check_outputs(&s, &reference_paths, &mcap, Some(&csv))?;
-    let case = prepare_case(&s).map_err(Failure::input)?;
+    let case = prepared(&s)?;
     if let Some(t) = &case.trim {
         eprintln!("{}", trim_text(t));
     }

@@ -732,6 +732,70 @@ fn a_step_beyond_rk4_stability_is_refused_with_the_largest_stable_step() {
         err.contains("warning:") && err.contains("is coarse"),
         "{err}"
     );
+    // A feedback-law state is a pole too: a lag of τ = 1 ms (λ = −1000 1/s, so the largest
+    // stable step is 2.785/1000 s by the RK4 closed form of step_check.rs) refuses h = 0.01 s,
+    // which the aircraft alone takes.
+    let lag = "[[feedback]]\nname = \"fast\"\nkind = \"lag\"\ninput = \"q_dps\"\ntime_constant_s = 0.001\n";
+    let (fast, _) = scenario_in(&d, SHORT, lag);
+    let o = run(args!("run", &fast, "-o", &d.join("z.mcap")));
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("closed-loop pole")
+            && err.contains("mostly the state of feedback block `fast`"),
+        "{err}"
+    );
+    assert!(err.contains("largest stable step is 0.0028 s"), "{err}");
+}
+
+/// A DAVE-ML vehicle's step is checked against the poles of everything it flies too: the
+/// unaugmented NESC F-16 of case 11 has a lightly damped lateral oscillation (λ ≈ −0.39 ± 3.29i
+/// 1/s, roll-rate dominated) that RK4 cannot take at h = 1 s (|λh| = 3.3) and resolves coarsely
+/// at 0.4 s (|λh| = 1.3); the shipped 0.005 s passes silently (the NESC scenarios' own runs).
+#[test]
+fn a_daveml_vehicle_step_is_checked_against_its_poles() {
+    let Some(nesc) = common::nesc_dir() else {
+        return;
+    };
+    let d = dir("daveml_step");
+    let case = std::fs::read_to_string(
+        root().join("scenarios/nesc/atmos_11_trim_check_subsonic_f16.toml"),
+    )
+    .unwrap();
+    assert_eq!(case.lines().nth(33), Some("step_s = 0.005"), "line 34");
+    let validate = |step: &str| {
+        let scenario = d.join("case.toml");
+        std::fs::write(
+            &scenario,
+            case.replace("step_s = 0.005", &format!("step_s = {step}"))
+                .replace("log_rate_hz = 100.0", "log_rate_hz = 0.5"),
+        )
+        .unwrap();
+        windaxis()
+            .env("WINDAXIS_NESC_DIR", &nesc)
+            .args(args!("validate", &scenario))
+            .output()
+            .unwrap()
+    };
+    let o = validate("1.0");
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("case.toml:34:1: simulation.step_s")
+            && err.contains("(mostly p)")
+            && err.contains("largest stable step is 0.89"),
+        "{err}"
+    );
+    let o = validate("0.4");
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("warning:") && err.contains("is coarse"),
+        "{err}"
+    );
+    let o = validate("0.005");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning:"), "{}", stderr(&o));
 }
 
 /// A DAVE-ML scenario's files are inputs too: `run -o` or `check-case --csv` naming one of them

@@ -4,4 +4,5 @@ pub mod approximations;
 pub mod fit;
 pub mod linearize;
 pub mod modes;
+pub mod system_poles;
 pub mod trim;

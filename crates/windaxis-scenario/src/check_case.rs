@@ -29,12 +29,14 @@ use crate::daveml_scenario::{
     CaseInitial, DavemlScenario, GeodeticInitial, InitialVelocity, VariableRole,
 };
 use crate::daveml_trim::{TrimError, TrimResult, trim_case, trim_state};
+use crate::error::FileError;
 use crate::feedback_file::FEEDBACK_SIGNAL_PREFIX;
 use crate::nesc::Table;
 use crate::run::{StopReason, log_decimation};
 use crate::scenario::Integrator;
 use crate::signals::Signal;
 use crate::sinks::motion_sample;
+use crate::step_check::{StepVerdict, check_step, feedback_state_name, flown_system_poles};
 use crate::units::{FOOT_M, KNOT_MPS, SLUG_KG};
 
 /// A DAVE-ML vehicle (its control law on the controller seam) with the scenario's
@@ -112,6 +114,8 @@ pub struct PreparedCase {
     pub logged: Vec<(String, VariableRef)>,
     /// Round Earth: the initial point, for the local position shown in viewers.
     origin: Option<LocalOrigin>,
+    /// A fixed step that is stable but coarse for the fastest pole ([`crate::step_check`]).
+    pub step_warning: Option<String>,
 }
 
 /// A local NED frame at a point: ECEF → NED there, and the point's ECEF position.
@@ -298,13 +302,44 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
             Ok((format!("{}_{units}", vehicle.variable(v).name), v))
         })
         .collect::<Result<Vec<_>, String>>()?;
+    let initial_state = initial.to_vector();
+    let step_warning = step_warning(s, &dynamics, &initial_state)?;
     Ok(PreparedCase {
         dynamics,
-        initial_state: initial.to_vector(),
+        initial_state,
         trim,
         logged,
         origin,
+        step_warning,
     })
+}
+
+/// The fixed RK4 step checked against every pole of the flown vehicle (rigid body, control law,
+/// feedback blocks) at its initial state ([`crate::step_check`]): refused at
+/// `simulation.step_s` when unstable, a warning when coarse.
+fn step_warning(
+    s: &DavemlScenario,
+    dynamics: &CaseDynamics,
+    x0: &StateVector<CASE_STATES>,
+) -> Result<Option<String>, String> {
+    let Integrator::Rk4 { step_s } = s.simulation.integrator else {
+        return Ok(None);
+    };
+    let used = 13 + dynamics.load_model.state_end();
+    let poles = flown_system_poles(dynamics, x0, used, "pole of the flown vehicle", |k| match k
+        .checked_sub(EXTRA_STATES)
+    {
+        None => "the lateral-deviation state".to_string(),
+        Some(k) => feedback_state_name(&s.feedback, k),
+    })
+    .map_err(|e| format!("{}: {e}", s.path.display()))?;
+    match check_step(step_s, &poles) {
+        StepVerdict::Fine => Ok(None),
+        StepVerdict::Coarse(warning) => Ok(Some(warning)),
+        StepVerdict::Unstable { message, .. } => {
+            Err(FileError::at_key(&s.path, &s.text, "simulation.step_s", message).to_string())
+        }
+    }
 }
 
 /// How a case run ended.

@@ -645,6 +645,20 @@ impl FileError {
         self.reason = reason;
         self
     }
+
+    /// The error `reason` at the key `path` (dotted) of a file's `text`, for what is found
+    /// after parsing (a step size against the dynamics); at 1:1 when the key is not written.
+    pub fn at_key(file: &Path, text: &str, path: &str, reason: impl Into<String>) -> FileError {
+        let (line, column) =
+            key_span(text, path).map_or((1, 1), |span| line_column(text, span.start));
+        FileError {
+            file: file.display().to_string(),
+            line,
+            column,
+            field: path.to_string(),
+            reason: reason.into(),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@ use windaxis_core::vehicle::{AircraftDynamics, Environment, ScheduleFn};
 
 use crate::outputs::{Output, VehicleRecord};
 use crate::scenario::{Feedback, Initial, Integrator, ModelSet, Override, Scenario};
-use crate::step_check::{Pole, StepVerdict, check_step};
+use crate::step_check::{Pole, StepVerdict, check_step, feedback_state_name, flown_system_poles};
 use crate::units::RAD_PER_DEG;
 
 /// A model of the scenario, ready to fly.
@@ -106,8 +106,8 @@ pub enum PrepareError {
     },
 }
 
-/// The poles a fixed step must resolve: the first-order actuators (−1/τ) and, at a trim, the
-/// rigid-body modes of the linearised aircraft (feedback-law states are not included).
+/// The named poles a fixed step must resolve: the first-order actuators (−1/τ) and, at a trim,
+/// the rigid-body modes of the linearised aircraft (a feedback law's are [`flown_poles`]).
 fn step_poles(
     vehicle: &Actuated<DerivativeModel>,
     environment: &Environment<FlatEarth, UsStandard1976>,
@@ -194,20 +194,7 @@ pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
                 }
             };
             let vehicle = Actuated::new(aircraft, s.actuator_time_constant_s);
-            let step_warning = match &s.simulation.integrator {
-                Integrator::Rk4 { step_s } => {
-                    let poles = step_poles(&vehicle, &environment, trim_point.as_ref());
-                    match check_step(*step_s, &poles) {
-                        StepVerdict::Fine => None,
-                        StepVerdict::Coarse(warning) => Some(warning),
-                        StepVerdict::Unstable { message, .. } => {
-                            return Err(PrepareError::Step { model, message });
-                        }
-                    }
-                }
-                Integrator::Adaptive(_) => None,
-            };
-            Ok(PreparedModel {
+            let mut prepared = PreparedModel {
                 choice: run.model,
                 description,
                 vehicle,
@@ -216,8 +203,26 @@ pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
                 initial_controls,
                 trim: trim_point,
                 feedback: s.feedback.clone(),
-                step_warning,
-            })
+                step_warning: None,
+            };
+            if let Integrator::Rk4 { step_s } = &s.simulation.integrator {
+                let mut poles = step_poles(&prepared.vehicle, &environment, prepared.trim.as_ref());
+                // A feedback law moves the aircraft's poles and adds its own states.
+                if !s.feedback.blocks.is_empty() {
+                    poles.extend(
+                        flown_poles(s, &prepared)
+                            .map_err(|message| PrepareError::Step { model, message })?,
+                    );
+                }
+                match check_step(*step_s, &poles) {
+                    StepVerdict::Fine => {}
+                    StepVerdict::Coarse(warning) => prepared.step_warning = Some(warning),
+                    StepVerdict::Unstable { message, .. } => {
+                        return Err(PrepareError::Step { model, message });
+                    }
+                }
+            }
+            Ok(prepared)
         })
         .collect()
 }
@@ -308,30 +313,42 @@ pub fn fly(
 ) -> Result<RunEnd, String> {
     let m = &models[index];
     let vehicle = controlled(&m.vehicle, &m.feedback.diagram).map_err(|e| e.to_string())?;
-    // The smallest instantiated state count that holds the actuators and the law's states
-    // (exact up to 22; slots beyond them stay zero, which only loosens the adaptive
-    // integrator's RMS error norm, by at most √(26/23) ≈ 6 %).
-    let needed = 13 + vehicle.state_end();
-    macro_rules! with_states {
-        ($($n:literal),*) => {
-            match needed {
-                $(k if k <= $n => fly_n::<$n>(s, m, vehicle, index, sink, interrupt, progress),)*
-                k => Err(format!("{k} states: at most 34 are supported")),
-            }
-        };
-    }
-    with_states!(13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 26, 30, 34)
+    by_state_count!(
+        13 + vehicle.state_end(),
+        fly_n(s, m, vehicle, index, sink, interrupt, progress)
+    )
 }
 
-fn fly_n<const N: usize>(
+/// Calls `f::<N>(args)` with the smallest instantiated state count N ≥ `needed`, the states of
+/// a flown vehicle: the rigid body, the actuators and the law's states (exact up to 22; slots
+/// beyond them stay zero, which only loosens the adaptive integrator's RMS error norm, by at
+/// most √(26/23) ≈ 6 %).
+macro_rules! by_state_count {
+    ($needed:expr, $f:ident $args:tt) => {
+        by_state_count!(@ $needed, $f $args; 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 26, 30, 34)
+    };
+    (@ $needed:expr, $f:ident $args:tt; $($n:literal),*) => {
+        match $needed {
+            $(k if k <= $n => $f::<$n> $args,)*
+            k => Err(format!("{k} states: at most 34 are supported")),
+        }
+    };
+}
+use by_state_count;
+
+/// What [`fly`] integrates: the flown vehicle on the flat Earth, inputs from a schedule `F`.
+type FlownDynamics<F> = AircraftDynamics<FlatEarth, UsStandard1976, FlownVehicle, ScheduleFn<F>>;
+
+/// The dynamics [`fly`] integrates for `m` with `vehicle` (its law in the loop), and the
+/// initial state.
+fn flown_dynamics<const N: usize>(
     s: &Scenario,
     m: &PreparedModel,
     vehicle: FlownVehicle,
-    index: usize,
-    sink: &mut dyn Sink,
-    interrupt: &AtomicBool,
-    progress: &mut dyn FnMut(f64),
-) -> Result<RunEnd, String> {
+) -> (
+    FlownDynamics<impl Fn(f64) -> Controls + Send + Sync + use<N>>,
+    StateVector<N>,
+) {
     let base = m.initial_controls;
     let inputs = s.inputs.clone();
     let extra = initial_extra_states(&vehicle, &base);
@@ -349,6 +366,51 @@ fn fly_n<const N: usize>(
     for (k, v) in extra.into_iter().enumerate() {
         x0[13 + k] = v;
     }
+    (dynamics, x0)
+}
+
+/// The poles of the flown system of `m` (aircraft, actuators and feedback law) at its initial
+/// state, named after the state that dominates each.
+fn flown_poles(s: &Scenario, m: &PreparedModel) -> Result<Vec<Pole>, String> {
+    let vehicle = controlled(&m.vehicle, &m.feedback.diagram).map_err(|e| e.to_string())?;
+    by_state_count!(13 + vehicle.state_end(), flown_poles_n(s, m, vehicle))
+}
+
+fn flown_poles_n<const N: usize>(
+    s: &Scenario,
+    m: &PreparedModel,
+    vehicle: FlownVehicle,
+) -> Result<Vec<Pole>, String> {
+    let used = 13 + vehicle.state_end();
+    let channels: Vec<&'static str> = m
+        .vehicle
+        .channels
+        .iter()
+        .map(|c| c.channel.name())
+        .collect();
+    let (dynamics, x0) = flown_dynamics::<N>(s, m, vehicle);
+    flown_system_poles(
+        &dynamics,
+        &x0,
+        used,
+        "closed-loop pole",
+        |k| match channels.get(k) {
+            Some(c) => format!("the {c} actuator"),
+            None => feedback_state_name(&m.feedback, k - channels.len()),
+        },
+    )
+}
+
+fn fly_n<const N: usize>(
+    s: &Scenario,
+    m: &PreparedModel,
+    vehicle: FlownVehicle,
+    index: usize,
+    sink: &mut dyn Sink,
+    interrupt: &AtomicBool,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunEnd, String> {
+    let (dynamics, x0) = flown_dynamics::<N>(s, m, vehicle);
     let duration = s.simulation.duration_s;
     let mut sink_error: Option<String> = None;
     let mut logged = 0u64;

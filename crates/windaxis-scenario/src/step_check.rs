@@ -8,6 +8,11 @@
 //! warning is given.
 
 use nalgebra::Complex;
+use windaxis_analysis::system_poles::system_poles;
+use windaxis_core::dynamics::Dynamics;
+use windaxis_core::state::StateVector;
+
+use crate::scenario::Feedback;
 
 type C64 = Complex<f64>;
 
@@ -59,6 +64,71 @@ pub fn largest_stable_step(lambda: C64) -> f64 {
         }
     }
     lo / magnitude
+}
+
+/// The poles of a whole flown system ([`system_poles`]) at its initial state, over its first
+/// `used` states, each named `what` and after the state that dominates it: the rigid body's by
+/// name, extra state k (after the rigid body) by `extra(k)`.
+pub fn flown_system_poles<const N: usize, D: Dynamics<N>>(
+    d: &D,
+    x0: &StateVector<N>,
+    used: usize,
+    what: &str,
+    extra: impl Fn(usize) -> String,
+) -> Result<Vec<Pole>, String> {
+    const RIGID: [&str; 13] = [
+        "position x",
+        "position y",
+        "position z",
+        "u",
+        "v",
+        "w",
+        "attitude q0",
+        "attitude q1",
+        "attitude q2",
+        "attitude q3",
+        "p",
+        "q",
+        "r",
+    ];
+    // Characteristic sizes: a second of flight for positions and δu/V for velocities (both
+    // angle-like), half an angle for quaternion components, rad/s and extra states as they are.
+    let speed = x0.fixed_rows::<3>(3).norm().max(1.0);
+    let scales: Vec<f64> = (0..used)
+        .map(|i| match i {
+            0..=5 => speed,
+            6..=9 => 0.5,
+            _ => 1.0,
+        })
+        .collect();
+    let poles = system_poles(d, 0.0, x0, &scales).map_err(|e| format!("the step check: {e}"))?;
+    Ok(poles
+        .into_iter()
+        .map(|p| {
+            let state = RIGID
+                .get(p.dominant_state)
+                .map_or_else(|| extra(p.dominant_state - RIGID.len()), |n| n.to_string());
+            Pole {
+                name: format!("{what} (mostly {state})"),
+                lambda: p.lambda,
+            }
+        })
+        .collect())
+}
+
+/// The `k`-th state of a feedback law: that of the `k`-th block with a state, in file order
+/// (the order `BlockDiagram::compile` numbers them).
+pub fn feedback_state_name(feedback: &Feedback, k: usize) -> String {
+    feedback
+        .blocks
+        .iter()
+        .zip(&feedback.names)
+        .filter(|(b, _)| b.kind.has_state())
+        .nth(k)
+        .map_or_else(
+            || format!("feedback state {k}"),
+            |(_, name)| format!("the state of feedback block `{name}`"),
+        )
 }
 
 /// A pole of the flown system: what it is, and λ (1/s).
