@@ -52,9 +52,12 @@ impl Table {
 
 /// Flies `scenarios/nesc/<case>.toml` and reads its NESC-format CSV (None: no NESC data here).
 fn fly(case: &str) -> Option<Table> {
+    fly_file(&root().join(format!("scenarios/nesc/{case}.toml")), case)
+}
+
+fn fly_file(scenario: &std::path::Path, case: &str) -> Option<Table> {
     let dir = nesc_dir()?;
-    let scenario = root().join(format!("scenarios/nesc/{case}.toml"));
-    let table = run_case(&dir, &scenario, "nesc-f16", case);
+    let table = run_case(&dir, scenario, "nesc-f16", case);
     let mut columns: HashMap<String, Vec<f64>> = HashMap::new();
     for row in &table.rows {
         for (name, v) in table.names.iter().zip(row) {
@@ -230,6 +233,31 @@ fn case_15_circle_round_the_north_pole() {
         ground_track_is_continuous(&t),
         "a jump in the Earth-fixed position"
     );
+    law_starts_from_its_own_trim_constants(&t, 3836.73, 9994.906);
+    // The scenario comment's numbers: 3834 ft·lbf at 0.1 s, 9994.90 ft at 180 s, and 9995.59 ft
+    // with the trimmed constants kept.
+    assert!((t.at("aero_bodyMoment_ftlbf_M", 0.1) - 3834.1).abs() < 0.5);
+    assert!((t.at("altitudeMsl_ft", 180.0) - 9994.90).abs() < 0.005);
+    let text =
+        std::fs::read_to_string(root().join("scenarios/nesc/atmos_15_circle_north_pole_f16.toml"))
+            .unwrap();
+    let kept = common::scratch("nesc-f16", "atmos_15_kept.toml");
+    std::fs::write(&kept, text.replace("keep_adjusted = false\n", "")).unwrap();
+    let kept = fly_file(&kept, "atmos_15_kept").unwrap();
+    let h = kept.at("altitudeMsl_ft", 180.0);
+    assert!((h - 9995.59).abs() < 0.005, "{h}");
+}
+
+/// Cases 15 and 16 (`[trim] keep_adjusted = false`): the law flies with F16_gnc.dml's own stick
+/// and throttle trims from the trimmed state, as the references do: the pitching moment at
+/// 0.1 s (`m01`) and the altitude the law settles at (`h180`) are SIM 05's (Atmos_15_sim_05.csv
+/// and Atmos_16_sim_05.csv of the full NESC set, rows t = 0.1 and t = 180). With the trimmed
+/// constants kept they would be −96 ft·lbf and 0.69 ft higher (case 15).
+fn law_starts_from_its_own_trim_constants(t: &Table, m01: f64, h180: f64) {
+    let m = t.at("aero_bodyMoment_ftlbf_M", 0.1);
+    assert!((m - m01).abs() < 0.01 * m01, "M at 0.1 s: {m} ft·lbf");
+    let h = t.at("altitudeMsl_ft", 180.0);
+    assert!((h - h180).abs() < 0.02, "altitude at 180 s: {h} ft");
 }
 
 /// Case 16: the equator/date-line navigator circles (0°, 180°) at 3 nmi (TM Vol. II Table 43):
@@ -264,6 +292,7 @@ fn case_16_circle_across_the_date_line() {
         ground_track_is_continuous(&t),
         "a jump in the Earth-fixed position"
     );
+    law_starts_from_its_own_trim_constants(&t, 1393.56, 9995.4988);
 }
 
 /// No step of the Earth-fixed position longer than the ground speed allows (0.1 s samples).

@@ -271,6 +271,12 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
     let (init, trim) = match &s.initial {
         CaseInitial::State(init) => (init.clone(), None),
         CaseInitial::Trim(t) => {
+            let before: Vec<(VariableRef, f64)> = t
+                .adjust
+                .iter()
+                .filter_map(|name| dynamics.load_model.inner.free_variable(name))
+                .map(|v| (v, dynamics.load_model.inner.constant(v)))
+                .collect();
             let result = trim_case(&mut dynamics, t).map_err(|e| {
                 let site = match &e {
                     TrimError::UnknownVariable(n) => {
@@ -283,6 +289,14 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
                     |f| f.to_string(),
                 )
             })?;
+            // `keep_adjusted = false`: the trim gives the state; the flight starts with the
+            // variables as the files (or `[vehicle.set]`) state them, as the NESC references
+            // fly cases 15 and 16.
+            if !t.keep_adjusted {
+                for (v, value) in before {
+                    dynamics.load_model.inner.set_constant(v, value);
+                }
+            }
             (result.initial.clone(), Some(result))
         }
     };

@@ -95,6 +95,9 @@ pub struct TrimCondition {
     /// DAVE-ML free variables the trim adjusts (`name` or `file:varID`).
     pub adjust: Vec<String>,
     pub residuals: TrimResiduals,
+    /// Whether the flight keeps the adjusted values (`[trim] keep_adjusted`, default true);
+    /// otherwise they return to their values before the trim and only the state is used.
+    pub keep_adjusted: bool,
 }
 
 /// How the run starts.
@@ -368,6 +371,7 @@ impl DrivenRaw {
 struct TrimRaw {
     adjust: Spanned<Vec<Str>>,
     zero: Option<Str>,
+    keep_adjusted: Option<Spanned<bool>>,
 }
 
 #[derive(Deserialize)]
@@ -761,6 +765,11 @@ fn validate_initial(
             flight_path_rad,
             adjust,
             residuals,
+            keep_adjusted: trim
+                .get_ref()
+                .keep_adjusted
+                .as_ref()
+                .is_none_or(|k| *k.get_ref()),
         }));
     }
     if let Some((key, span)) = first_given(&trim_keys) {
