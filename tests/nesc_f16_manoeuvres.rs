@@ -136,6 +136,18 @@ fn case_13p4_lateral_side_step() {
     let Some(t) = fly("atmos_13p4_subsonic_lateral_offset_f16") else {
         return;
     };
+    // `switch = "after"`: the 20 s row has no side step yet and the 20.1 s row has it, as in
+    // SIM 05 (Atmos_13p4_sim_05.csv of the full NESC set: rolling moment 0.00111 ft·lbf at 20 s,
+    // 128 437 ft·lbf and roll 4.164° at 20.1 s; with "at" windaxis had 176 335 ft·lbf at 20 s
+    // and 4.643° at 20.1 s).
+    assert!(t.at("aero_bodyMoment_ftlbf_L", 20.0).abs() < 0.01);
+    let l = t.at("aero_bodyMoment_ftlbf_L", 20.1);
+    assert!(
+        (l - 128_437.0).abs() < 0.005 * 128_437.0,
+        "L at 20.1 s: {l}"
+    );
+    let roll = t.at("eulerAngle_deg_Roll", 20.1);
+    assert!((roll - 4.164).abs() < 0.05, "roll at 20.1 s: {roll}°");
     let (lat0, lon0) = (t.at("latitude_deg", 0.0), t.at("longitude_deg", 0.0));
     // Offset to the right of the initial 45° line: local north/east over a few nmi (the
     // meridian and prime-vertical radii of curvature at the start).
@@ -169,16 +181,18 @@ fn case_13p4_lateral_side_step() {
     let roll = t.at("eulerAngle_deg_Roll", 20.5);
     assert!((roll - 29.5).abs() < 0.5, "bank at 20.5 s {roll}°");
     // The autopilot's lateral-deviation input (`[vehicle.feed_start_s]`, issue 19): held at 0
-    // until the side step at 20 s, as the references hold it; then −2000 ft plus the distance
-    // flown to the right of the course line through the 20 s position.
+    // until the side step at 20 s, as the references hold it; then (from just after 20 s:
+    // `switch = "after"`) −2000 ft plus the distance flown to the right of the course line
+    // through the 20 s position.
     let time = t.col("time");
     let deviation = t.col("lateralDeviationError_ft");
     for (time, d) in time.iter().zip(deviation) {
-        if *time < 20.0 {
+        if *time <= 20.0 {
             assert_eq!(*d, 0.0, "lateral deviation input at {time} s");
         }
     }
-    assert_eq!(t.at("lateralDeviationError_ft", 20.0), -2000.0);
+    let d = t.at("lateralDeviationError_ft", 20.1);
+    assert!((d + 2000.0).abs() < 1.0, "deviation input at 20.1 s {d} ft");
     // `right` is a flat approximation about the start: over the ~5.6 nmi flown cos φ changes by
     // 8e-4, so it is good to about 10 ft of the 2000 ft flown across.
     let flown = right(60.0) - right(20.0);

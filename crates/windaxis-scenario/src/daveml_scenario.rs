@@ -21,7 +21,7 @@ use windaxis_daveml::vehicle::Constant;
 use crate::daveml_trim::TrimResiduals;
 use crate::error::{At, Context, FileError, Num, NumArray, Str, name_of};
 use crate::feedback_file::{BlockRaw, Targets, validate_feedback};
-use crate::input_kinds::{KindKeys, Target, validate_kind};
+use crate::input_kinds::{KindKeys, Target, add_component, validate_kind};
 use crate::scenario::{Feedback, OutputSettings, Simulation};
 use crate::scenario_file::{
     OutputRaw, SCENARIO_SCHEMA_VERSION, SimulationRaw, first_given, rounded, span_of,
@@ -347,6 +347,7 @@ struct DrivenRaw {
     start_frequency_hz: Option<Num>,
     end_frequency_hz: Option<Num>,
     sweep: Option<Str>,
+    switch: Option<Str>,
 }
 
 impl DrivenRaw {
@@ -362,6 +363,7 @@ impl DrivenRaw {
             start_frequency_hz: &self.start_frequency_hz,
             end_frequency_hz: &self.end_frequency_hz,
             sweep: &self.sweep,
+            switch: &self.switch,
         }
     }
 }
@@ -940,15 +942,23 @@ fn validate_inputs(
             amplitude_key: "amplitude",
         };
         let component = validate_kind(&at, &r.kind_keys(), &target, amplitude, grid)?;
-        match out.iter_mut().find(|d| d.variable == variable) {
-            Some(d) => d.signal.components.push(component),
-            None => out.push(DrivenInput {
-                variable,
-                signal: Signal {
-                    components: vec![component],
-                },
-            }),
-        }
+        let index = match out.iter().position(|d| d.variable == variable) {
+            Some(k) => k,
+            None => {
+                out.push(DrivenInput {
+                    variable: variable.clone(),
+                    signal: Signal::default(),
+                });
+                out.len() - 1
+            }
+        };
+        add_component(
+            &at,
+            &r.kind_keys(),
+            &variable,
+            &mut out[index].signal,
+            component,
+        )?;
     }
     Ok(out)
 }

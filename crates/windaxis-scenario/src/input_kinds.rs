@@ -9,7 +9,7 @@ use windaxis_core::integrate::fixed::{FixedStep, GridError};
 
 use crate::error::{At, FileError, Num, Str, line_column, name_of};
 use crate::scenario_file::{first_given, optional, rounded, span_of};
-use crate::signals::Component;
+use crate::signals::{Component, Signal, Switch};
 use crate::units::RAD_PER_DEG;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -114,6 +114,7 @@ pub(crate) struct KindKeys<'a> {
     pub start_frequency_hz: &'a Option<Num>,
     pub end_frequency_hz: &'a Option<Num>,
     pub sweep: &'a Option<Str>,
+    pub switch: &'a Option<Str>,
 }
 
 impl KindKeys<'_> {
@@ -339,4 +340,48 @@ fn backticked(keys: &[&str]) -> String {
         .map(|k| format!("`{k}`"))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// Adds an entry's component to the signal of its channel or variable, with the entry's
+/// `switch` ("at" by default); the entries on one channel or variable must agree on it (the
+/// signal is evaluated once for all of them).
+pub(crate) fn add_component(
+    at: &At<'_>,
+    keys: &KindKeys<'_>,
+    target: &str,
+    signal: &mut Signal,
+    component: Component,
+) -> Result<(), FileError> {
+    let switch = match keys.switch {
+        Some(s) => name_of(
+            &[(Switch::At, "at"), (Switch::After, "after")],
+            s,
+            at,
+            "switch",
+        )?,
+        None => Switch::At,
+    };
+    if !signal.components.is_empty() && signal.switch != switch {
+        let name = |s: Switch| if s == Switch::At { "at" } else { "after" };
+        let (key, span) = match keys.switch {
+            Some(s) => ("switch", s.span()),
+            None => (
+                "kind",
+                keys.kind.as_ref().map_or(at.span.clone(), |k| k.span()),
+            ),
+        };
+        return Err(at.err(
+            key,
+            span,
+            format!(
+                "switch = \"{}\" differs from the earlier inputs on {target} (\"{}\"): every input on one {} switches the same way",
+                name(switch),
+                name(signal.switch),
+                if at.path.contains("vehicle") { "variable" } else { "channel" }
+            ),
+        ));
+    }
+    signal.switch = switch;
+    signal.components.push(component);
+    Ok(())
 }

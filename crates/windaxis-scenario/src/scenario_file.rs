@@ -25,7 +25,7 @@ use crate::aircraft_file::{TERM_KEYS, force_axes_name, parse_aircraft};
 use crate::error::{
     At, Context, FileError, Num, NumArray, Str, join, key_span, name_of, spelling_list, suggestions,
 };
-use crate::input_kinds::{KindKeys, Target, validate_kind};
+use crate::input_kinds::{KindKeys, Target, add_component, validate_kind};
 use crate::outputs::Output;
 use crate::scenario::{
     Analysis, ChannelInputs, DEFAULT_START_TIME_UNIX_NS, Fit, Initial, Integrator, ModelRun,
@@ -162,6 +162,7 @@ struct InputRaw {
     start_frequency_hz: Option<Num>,
     end_frequency_hz: Option<Num>,
     sweep: Option<Str>,
+    switch: Option<Str>,
 }
 
 #[derive(Deserialize)]
@@ -987,6 +988,7 @@ impl InputRaw {
             start_frequency_hz: &self.start_frequency_hz,
             end_frequency_hz: &self.end_frequency_hz,
             sweep: &self.sweep,
+            switch: &self.switch,
         }
     }
 }
@@ -1010,7 +1012,8 @@ fn validate_inputs(
             Channel::Flap => &mut inputs.flap,
             Channel::Throttle => &mut inputs.throttle,
         };
-        signal.components.push(component);
+        let keys = entry.get_ref().kind_keys();
+        add_component(&at, &keys, channel_name(channel), signal, component)?;
     }
     Ok(inputs)
 }

@@ -243,15 +243,33 @@ impl Component {
     }
 }
 
+/// When a signal's switches act (docs/scenario-format.md, "When an input acts").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Switch {
+    /// From t ≥ t_b: the sample at t_b and the fixed step starting there see the new value.
+    #[default]
+    At,
+    /// From t > t_b: the sample at t_b and the fixed step starting there still see the old
+    /// value (the signal is left-continuous at its switches).
+    After,
+}
+
 /// A sum of components.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Signal {
     pub components: Vec<Component>,
+    pub switch: Switch,
 }
 
 impl Signal {
     #[inline]
     pub fn value(&self, t: f64) -> f64 {
+        // Left-continuous: the value just before t, which differs from the value at t only at a
+        // switch time (every component is continuous from the right elsewhere).
+        let t = match self.switch {
+            Switch::At => t,
+            Switch::After => t.next_down(),
+        };
         self.components.iter().map(|c| c.value(t)).sum()
     }
 
@@ -377,8 +395,39 @@ mod tests {
                     amplitude: 2.0,
                 },
             ],
+            switch: Switch::At,
         };
         assert!((s.value(1.1) - 3.1).abs() < 1e-15);
         assert_eq!(s.breakpoints_s(), vec![0.0, 1.0, 1.25, 1.5, 2.0]);
+    }
+
+    /// `switch = "after"`: at each switch time the old value, just after it the new one; in
+    /// between the two conventions agree (the same sum as above: 0.1 + 1 + 2 on (1, 1.25)).
+    #[test]
+    fn after_is_left_continuous_at_the_switches() {
+        let components = vec![
+            Component::Step {
+                start_s: 0.0,
+                amplitude: 0.1,
+            },
+            Component::Pulse {
+                start_s: 1.0,
+                width_s: 0.25,
+                amplitude: 1.0,
+            },
+        ];
+        let at = Signal {
+            components: components.clone(),
+            switch: Switch::At,
+        };
+        let after = Signal {
+            components,
+            switch: Switch::After,
+        };
+        assert_eq!((at.value(0.0), after.value(0.0)), (0.1, 0.0));
+        assert_eq!((at.value(1.0), after.value(1.0)), (1.1, 0.1));
+        assert_eq!((at.value(1.25), after.value(1.25)), (0.1, 1.1));
+        assert_eq!(at.value(1.1), after.value(1.1));
+        assert_eq!(at.breakpoints_s(), after.breakpoints_s());
     }
 }

@@ -18,7 +18,7 @@ use windaxis_scenario::outputs::{CoefficientPart, Output};
 use windaxis_scenario::scenario::{
     DEFAULT_START_TIME_UNIX_NS, Fit, Initial, Integrator, ModelSet, Override, Scenario,
 };
-use windaxis_scenario::signals::{Component, Signal};
+use windaxis_scenario::signals::{Component, Signal, Switch};
 use windaxis_scenario::{
     FileError, ReferenceCondition, load_aircraft, load_scenario, parse_aircraft, parse_scenario,
     parse_utc_time_ns, write_aircraft,
@@ -511,7 +511,8 @@ fn full_scenario_converts_every_table_to_si() {
                 start_s: 1.0,
                 width_s: 0.5,
                 amplitude: 5.0 * DEG
-            }]
+            }],
+            switch: Switch::At,
         }
     );
     assert_eq!(
@@ -520,7 +521,8 @@ fn full_scenario_converts_every_table_to_si() {
             components: vec![Component::Step {
                 start_s: 2.0,
                 amplitude: 0.1
-            }]
+            }],
+            switch: Switch::At,
         }
     );
     assert!(
