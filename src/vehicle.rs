@@ -191,7 +191,8 @@ impl Vehicle {
             &trim.controls,
         )
         .map_err(|e| Failure::run(format!("closed-loop linearisation: {e}")))?;
-        let modes = augmented_modes(&model);
+        let modes =
+            augmented_modes(&model).map_err(|e| Failure::run(format!("closed-loop modes: {e}")))?;
         Ok(Some(ClosedLoop {
             model,
             extra_state_names,

@@ -644,25 +644,42 @@ fn an_impossible_trim_exits_2_in_trim_too() {
 /// only its elevator adjusted cannot cancel u̇), and a balance only where the files hold their
 /// tables (at 30 ft/s it "hovers" at α 88.7°, beyond F16_aero.dml's α breakpoints −10 … 45 deg
 /// and with the elevator beyond its −24 … 24 deg).
-#[test]
-fn a_daveml_trim_failure_is_reported_at_its_condition() {
-    let Some(nesc) = common::nesc_dir() else {
-        return;
-    };
-    let d = dir("daveml_trim");
+/// Runs windaxis with `args[0]`, the scenario written from `text` into `file`, `args[1..]`.
+type Runner = Box<dyn Fn(&str, String, &[&str]) -> Output>;
+
+/// NESC case 11 (the unaugmented F-16) as shipped, and a runner of windaxis on a variant of it
+/// written into the scratch directory `name`: `(text, run(file name, text, args))`.
+#[allow(clippy::type_complexity)]
+fn case_11_variants(name: &str) -> Option<(String, Runner)> {
+    let nesc = common::nesc_dir()?;
+    let d = dir(name);
     let case = std::fs::read_to_string(
         root().join("scenarios/nesc/atmos_11_trim_check_subsonic_f16.toml"),
     )
     .unwrap();
+    let run = move |file: &str, text: String, args: &[&str]| {
+        let scenario = d.join(file);
+        std::fs::write(&scenario, text).unwrap();
+        windaxis()
+            .env("WINDAXIS_NESC_DIR", &nesc)
+            .arg(args[0])
+            .arg(&scenario)
+            .args(&args[1..])
+            .current_dir(&d)
+            .output()
+            .unwrap()
+    };
+    Some((case, Box::new(run)))
+}
+
+#[test]
+fn a_daveml_trim_failure_is_reported_at_its_condition() {
+    let Some((case, run)) = case_11_variants("daveml_trim") else {
+        return;
+    };
     assert_eq!(case.lines().nth(20), Some("mode = \"trim\""), "line 21");
     let fly = |name: &str, text: String| {
-        let scenario = d.join(name);
-        std::fs::write(&scenario, text).unwrap();
-        let o = windaxis()
-            .env("WINDAXIS_NESC_DIR", &nesc)
-            .args(args!("run", &scenario, "-o", &d.join("x.mcap")))
-            .output()
-            .unwrap();
+        let o = run(name, text, &["run", "-o", "x.mcap"]);
         assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
         stderr(&o)
     };
@@ -754,28 +771,15 @@ fn a_step_beyond_rk4_stability_is_refused_with_the_largest_stable_step() {
 /// at 0.4 s (|λh| = 1.3); the shipped 0.005 s passes silently (the NESC scenarios' own runs).
 #[test]
 fn a_daveml_vehicle_step_is_checked_against_its_poles() {
-    let Some(nesc) = common::nesc_dir() else {
+    let Some((case, run)) = case_11_variants("daveml_step") else {
         return;
     };
-    let d = dir("daveml_step");
-    let case = std::fs::read_to_string(
-        root().join("scenarios/nesc/atmos_11_trim_check_subsonic_f16.toml"),
-    )
-    .unwrap();
     assert_eq!(case.lines().nth(33), Some("step_s = 0.005"), "line 34");
     let validate = |step: &str| {
-        let scenario = d.join("case.toml");
-        std::fs::write(
-            &scenario,
-            case.replace("step_s = 0.005", &format!("step_s = {step}"))
-                .replace("log_rate_hz = 100.0", "log_rate_hz = 0.5"),
-        )
-        .unwrap();
-        windaxis()
-            .env("WINDAXIS_NESC_DIR", &nesc)
-            .args(args!("validate", &scenario))
-            .output()
-            .unwrap()
+        let text = case
+            .replace("step_s = 0.005", &format!("step_s = {step}"))
+            .replace("log_rate_hz = 100.0", "log_rate_hz = 0.5");
+        run("case.toml", text, &["validate"])
     };
     let o = validate("1.0");
     let err = stderr(&o);

@@ -1,6 +1,7 @@
 //! Eigenvalues, eigenvectors and mode identification of a [`LinearModel`].
 //!
-//! Eigenvalues: nalgebra's real Schur form (`complex_eigenvalues`) of the 10×10 A. Eigenvectors:
+//! Eigenvalues: nalgebra's real Schur form (`complex_eigenvalues`) of the 10×10 A (of a closed
+//! loop: [`system_poles::eigenvalues`], which cannot hang on decoupled states). Eigenvectors:
 //! inverse iteration on (A − λ̃I), λ̃ = λ(1 + 1e-10) + 1e-12, in complex arithmetic.
 //!
 //! Identification is by eigenvector content, never by sorting magnitudes. Each eigenvector is
@@ -22,9 +23,10 @@
 //!   otherwise "unidentified";
 //! - |λ| < 1e-6 s⁻¹: a neutral root (the heading integrator).
 
-use nalgebra::{Complex, DMatrix, DVector, SMatrix};
+use nalgebra::{Complex, DMatrix, SMatrix};
 
 use crate::linearize::{AugmentedModel, LinearModel, STATES, wind_variable_map};
+use crate::system_poles::{self, PolesError, eigenvalues};
 
 type C64 = Complex<f64>;
 
@@ -105,23 +107,14 @@ pub const CONTENT_NAMES: [&str; STATES] = [
     "V", "beta", "alpha", "p", "q", "r", "phi", "theta", "psi", "h",
 ];
 
-/// Eigenvector of A for λ by inverse iteration (complex arithmetic).
+/// Eigenvector of A for λ by inverse iteration (complex arithmetic,
+/// [`system_poles::eigenvector`]).
 pub fn eigenvector(a: &SMatrix<f64, STATES, STATES>, lambda: C64) -> [C64; STATES] {
-    let shift = lambda * (1.0 + 1e-10) + C64::new(1e-12, 1e-12);
-    let m: SMatrix<C64, STATES, STATES> =
-        SMatrix::from_fn(|i, j| C64::new(a[(i, j)], 0.0) - if i == j { shift } else { 0.0.into() });
-    let lu = m.lu();
-    let mut x: SMatrix<C64, STATES, 1> =
-        SMatrix::from_fn(|i, _| C64::new(1.0 + i as f64 * 0.1, 0.0));
-    for _ in 0..4 {
-        let Some(y) = lu.solve(&x) else { break };
-        let n = y.norm();
-        if !(n.is_finite() && n > 0.0) {
-            break;
-        }
-        x = y / C64::new(n, 0.0);
-    }
-    std::array::from_fn(|i| x[i])
+    let v = system_poles::eigenvector(
+        &DMatrix::from_column_slice(STATES, STATES, a.as_slice()),
+        lambda,
+    );
+    std::array::from_fn(|i| v[i])
 }
 
 fn classify(content: &[f64; STATES], lambda: C64) -> (ModeKind, f64) {
@@ -197,29 +190,15 @@ fn upper_half(lambda: C64) -> Option<C64> {
 /// every mode with its smallest relative distance min_k |λ − a_kk|/|λ| to an extra state's own
 /// pole; modes closer than [`CONTROLLER_POLE_DISTANCE`] are [`ModeKind::Controller`], the rest
 /// are identified by the rigid-body part of their eigenvector as in [`modes`].
-pub fn augmented_modes(model: &AugmentedModel) -> Vec<(Mode, f64)> {
+pub fn augmented_modes(model: &AugmentedModel) -> Result<Vec<(Mode, f64)>, PolesError> {
     let a = &model.a;
     let n = a.nrows();
     let t = wind_variable_map(&model.x0);
-    let mut out: Vec<(Mode, f64)> = a
-        .complex_eigenvalues()
-        .iter()
-        .filter_map(|&lambda| upper_half(lambda))
+    let mut out: Vec<(Mode, f64)> = eigenvalues(a)?
+        .into_iter()
+        .filter_map(upper_half)
         .map(|lambda| {
-            let shift = lambda * (1.0 + 1e-10) + C64::new(1e-12, 1e-12);
-            let m = DMatrix::<C64>::from_fn(n, n, |i, j| {
-                C64::new(a[(i, j)], 0.0) - if i == j { shift } else { 0.0.into() }
-            });
-            let lu = m.lu();
-            let mut x = DVector::<C64>::from_fn(n, |i, _| C64::new(1.0 + i as f64 * 0.1, 0.0));
-            for _ in 0..4 {
-                let Some(y) = lu.solve(&x) else { break };
-                let norm = y.norm();
-                if !(norm.is_finite() && norm > 0.0) {
-                    break;
-                }
-                x = y / C64::new(norm, 0.0);
-            }
+            let x = system_poles::eigenvector(a, lambda);
             let rigid: [C64; STATES] = std::array::from_fn(|i| x[i]);
             let distance = (STATES..n)
                 .map(|k| (lambda - a[(k, k)]).norm() / lambda.norm().max(1e-300))
@@ -232,7 +211,7 @@ pub fn augmented_modes(model: &AugmentedModel) -> Vec<(Mode, f64)> {
         })
         .collect();
     out.sort_by(|a, b| b.0.eigenvalue.norm().total_cmp(&a.0.eigenvalue.norm()));
-    out
+    Ok(out)
 }
 
 /// The mode of eigenvalue λ with rigid-body eigenvector part `x`.

@@ -72,54 +72,50 @@ pub fn system_poles<const N: usize, D: Dynamics<N>>(
         }
         .into());
     }
-    let (mut poles, rest, states) = deflate(jacobian);
-    if !states.is_empty() {
-        let mut balanced = rest.clone();
-        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
-        let schur = nalgebra::linalg::Schur::try_new(balanced, f64::EPSILON, MAX_SCHUR_SWEEPS)
-            .ok_or(PolesError::NoConvergence)?;
-        poles.extend(
-            schur
-                .complex_eigenvalues()
+    Ok(eigenvalues(&jacobian)?
+        .into_iter()
+        .map(|lambda| SystemPole {
+            lambda,
+            dominant_state: eigenvector(&jacobian, lambda)
                 .iter()
-                .map(|&lambda| SystemPole {
-                    lambda,
-                    dominant_state: states[dominant_state(&rest, lambda)],
-                }),
-        );
-    }
-    Ok(poles)
+                .enumerate()
+                .max_by(|a, b| a.1.norm().total_cmp(&b.1.norm()))
+                .map_or(0, |(i, _)| i),
+        })
+        .collect())
 }
 
-/// Splits off, exactly, every state whose column (it feeds nobody) or row (nobody feeds it)
-/// has no off-diagonal entry: the matrix is block triangular after a permutation, so its
-/// diagonal entry is an eigenvalue (of that state) and the rest are the eigenvalues of the
-/// matrix without it. What is left goes to the Schur decomposition, which then no longer
-/// meets the decoupled states (positions, unused actuators, lags nothing reads) that keep
-/// nalgebra's iteration from converging. Returns the split poles, the rest of the matrix and
-/// the original index of each of its states.
-fn deflate(mut a: DMatrix<f64>) -> (Vec<SystemPole>, DMatrix<f64>, Vec<usize>) {
-    let mut states: Vec<usize> = (0..a.nrows()).collect();
-    let mut poles = Vec::new();
+/// The eigenvalues of a square matrix, robustly: every state whose column (it feeds nobody) or
+/// row (nobody feeds it) has no off-diagonal entry is split off exactly first (the matrix is
+/// block triangular after a permutation, so its diagonal entry is an eigenvalue and the rest
+/// are the eigenvalues of the matrix without it); what is left is balanced and goes to a
+/// bounded Schur decomposition. nalgebra's unbounded one does not end on some matrices with
+/// such decoupled states (positions, unused actuators, lags nothing reads).
+pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>, PolesError> {
+    let mut rest = a.clone();
+    let mut out = Vec::new();
     loop {
-        let n = a.nrows();
+        let n = rest.nrows();
         let decoupled = (0..n).find(|&k| {
-            (0..n).all(|i| i == k || a[(i, k)] == 0.0) || (0..n).all(|j| j == k || a[(k, j)] == 0.0)
+            (0..n).all(|i| i == k || rest[(i, k)] == 0.0)
+                || (0..n).all(|j| j == k || rest[(k, j)] == 0.0)
         });
         let Some(k) = decoupled else { break };
-        poles.push(SystemPole {
-            lambda: C64::new(a[(k, k)], 0.0),
-            dominant_state: states[k],
-        });
-        a = a.remove_row(k).remove_column(k);
-        states.remove(k);
+        out.push(C64::new(rest[(k, k)], 0.0));
+        rest = rest.remove_row(k).remove_column(k);
     }
-    (poles, a, states)
+    if rest.nrows() > 0 {
+        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut rest);
+        let schur = nalgebra::linalg::Schur::try_new(rest, f64::EPSILON, MAX_SCHUR_SWEEPS)
+            .ok_or(PolesError::NoConvergence)?;
+        out.extend(schur.complex_eigenvalues().iter());
+    }
+    Ok(out)
 }
 
-/// The largest component of the eigenvector of `a` for λ, by inverse iteration on (A − λ̃I),
-/// λ̃ slightly shifted off λ so that the matrix is invertible.
-fn dominant_state(a: &DMatrix<f64>, lambda: C64) -> usize {
+/// The eigenvector of `a` for its eigenvalue λ (unit norm), by inverse iteration on (A − λ̃I)
+/// in complex arithmetic, λ̃ = λ(1 + 1e-10) + 1e-12(1 + i) so that the matrix is invertible.
+pub fn eigenvector(a: &DMatrix<f64>, lambda: C64) -> DVector<C64> {
     let n = a.nrows();
     let shift = lambda * (1.0 + 1e-10) + C64::new(1e-12, 1e-12);
     let m = DMatrix::<C64>::from_fn(n, n, |i, j| {
@@ -135,10 +131,7 @@ fn dominant_state(a: &DMatrix<f64>, lambda: C64) -> usize {
         }
         v = y / C64::new(norm, 0.0);
     }
-    v.iter()
-        .enumerate()
-        .max_by(|a, b| a.1.norm().total_cmp(&b.1.norm()))
-        .map_or(0, |(i, _)| i)
+    v
 }
 
 #[cfg(test)]

@@ -112,6 +112,8 @@ pub enum LinearCheckError {
     Linearisation(#[from] ModelError),
     #[error("feedback: {0}")]
     Feedback(#[from] FeedbackError),
+    #[error("closed-loop modes: {0}")]
+    Modes(#[from] windaxis_analysis::system_poles::PolesError),
     #[error("the linear model has no oscillatory mode")]
     NoOscillatoryMode,
     #[error("the linear model has no real mode")]
@@ -256,7 +258,7 @@ fn linear_analysis(m: &PreparedModel) -> Result<(LinearModel, Vec<Mode>, bool), 
         ConstantControls(trim.controls),
     );
     let closed = linearize_augmented(&dynamics, &reduce(&trim.state), &extra0, &trim.controls)?;
-    let modes = augmented_modes(&closed)
+    let modes = augmented_modes(&closed)?
         .into_iter()
         .map(|(mode, _)| mode)
         .collect();
