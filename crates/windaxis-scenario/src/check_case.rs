@@ -330,7 +330,7 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
 
 /// The fixed RK4 step checked against every pole of the flown vehicle (rigid body, control law,
 /// feedback blocks) at its initial state ([`crate::step_check`]): refused at
-/// `simulation.step_s` when unstable, a warning when coarse.
+/// `simulation.step_s` when unstable, a warning when coarse or when it cannot be linearised.
 fn step_warning(
     s: &DavemlScenario,
     dynamics: &CaseDynamics,
@@ -345,8 +345,12 @@ fn step_warning(
     {
         None => "the lateral-deviation state".to_string(),
         Some(k) => feedback_state_name(&s.feedback, k),
-    })
-    .map_err(|e| format!("{}: {e}", s.path.display()))?;
+    });
+    // A vehicle that cannot be linearised at its start is said, not refused: it may still fly.
+    let poles = match poles {
+        Ok(poles) => poles,
+        Err(e) => return Ok(Some(format!("the step is not checked: {e}"))),
+    };
     match check_step(step_s, &poles) {
         StepVerdict::Fine => Ok(None),
         StepVerdict::Coarse(warning) => Ok(Some(warning)),

@@ -207,15 +207,21 @@ pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
             };
             if let Integrator::Rk4 { step_s } = &s.simulation.integrator {
                 let mut poles = step_poles(&prepared.vehicle, &environment, prepared.trim.as_ref());
-                // A feedback law moves the aircraft's poles and adds its own states.
+                // A feedback law moves the aircraft's poles and adds its own states. A closed
+                // loop that cannot be linearised is said, not refused: the run may still fly.
+                let mut unchecked = None;
                 if !s.feedback.blocks.is_empty() {
-                    poles.extend(
-                        flown_poles(s, &prepared)
-                            .map_err(|message| PrepareError::Step { model, message })?,
-                    );
+                    match flown_poles(s, &prepared) {
+                        Ok(closed) => poles.extend(closed),
+                        Err(e) => {
+                            unchecked = Some(format!(
+                                "the step is not checked against the closed loop: {e}"
+                            ))
+                        }
+                    }
                 }
                 match check_step(*step_s, &poles) {
-                    StepVerdict::Fine => {}
+                    StepVerdict::Fine => prepared.step_warning = unchecked,
                     StepVerdict::Coarse(warning) => prepared.step_warning = Some(warning),
                     StepVerdict::Unstable { message, .. } => {
                         return Err(PrepareError::Step { model, message });
