@@ -1,6 +1,6 @@
 //! windaxis-core: the rigid-body heart of the simulator.
 //!
-//! Conventions (see `physics.md` in the design notes and the README): SI units, NED Earth frame,
+//! Conventions (docs/physics.md and the README): SI units, NED Earth frame,
 //! FRD body frame, Hamilton unit quaternion body→NED stored scalar-first in the state vector,
 //! Euler angles (3-2-1) as outputs only. This crate performs no I/O.
 
