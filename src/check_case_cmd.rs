@@ -82,7 +82,7 @@ pub fn fly(
         coefficient_names: ["CX", "CY", "CZ", "Cl", "Cm", "Cn"].map(String::from),
         description: format!("DAVE-ML vehicle: {}", file_list(s)),
     });
-    let interrupt = crate::scenario_cmd::interrupt_flag();
+    let interrupt = crate::interrupt::interrupt_flag();
     let blocks = &s.feedback.names;
     let (table, end) = case_table(s, case, &interrupt, &mut |sample, record| {
         log.log_state(run, sample).map_err(|e| e.to_string())?;

@@ -7,9 +7,11 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 
 mod check_case_cmd;
+mod interrupt;
 mod modes_cmd;
 mod modes_plot;
 mod modes_sweep;
+mod modes_sweep_cmd;
 mod outputs;
 mod recover_cmd;
 mod scenario_cmd;
@@ -336,7 +338,7 @@ fn main() -> ExitCode {
             } else if sweeps.is_empty() {
                 modes_cmd::run(&aircraft, &condition, &model, json, csv_dir.as_deref())
             } else {
-                modes_sweep::run(
+                modes_sweep_cmd::run(
                     &aircraft,
                     &condition,
                     &model,

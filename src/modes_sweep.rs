@@ -7,7 +7,6 @@
 //! exact ω²_DR over the sweep (issue #9 item 3). Documented in docs/modes.md §6.
 
 use std::path::Path;
-use std::time::Instant;
 
 use rayon::prelude::*;
 use windaxis_analysis::approximations::Row;
@@ -19,7 +18,7 @@ use windaxis_scenario::scenario::Initial;
 
 use crate::Failure;
 use crate::modes_cmd::{Analysis, ConditionArgs, analyse_at, scenario_target};
-use crate::vehicle::{ModelSelection, ModelSet, is_scenario, vehicle_from_scenario};
+use crate::vehicle::{ModelSet, is_scenario, vehicle_from_scenario};
 
 /// The compared quantities of `approximations::compare`, in table order: (mode, quantity,
 /// short name, has the paper's own form (N_p2 dropped: Eqs. 37, 45, 46, 54), has the quartic
@@ -414,7 +413,7 @@ fn short(v: Option<f64>) -> String {
 }
 
 /// The stdout table: per model, exact / literal / paper / traditional of each quantity.
-fn print_table(sweeps: &[Sweep], points: &[Point]) {
+pub fn print_table(sweeps: &[Sweep], points: &[Point]) {
     let Some(first) = points.first() else {
         return;
     };
@@ -530,73 +529,6 @@ fn print_table(sweeps: &[Sweep], points: &[Point]) {
             t.points
         );
     }
-}
-
-pub fn run(
-    path: &Path,
-    condition: &ConditionArgs,
-    model: &ModelSelection,
-    sweeps: &[String],
-    csv_path: Option<&Path>,
-    plot_dir: Option<&Path>,
-) -> Result<(), Failure> {
-    let base = base_scenario(path, condition)?;
-    let mut plan = crate::outputs::Plan::new();
-    plan.input("the aircraft or scenario file", path)
-        .input("its aircraft file", &base.aircraft_path);
-    if let Some(p) = csv_path {
-        plan.output("--csv", p, crate::outputs::Kind::File);
-    }
-    if let Some(dir) = plot_dir {
-        plan.output(
-            "--plot-dir",
-            dir,
-            crate::outputs::Kind::Dir {
-                writes: crate::modes_plot::writes,
-            },
-        );
-    }
-    plan.check()?;
-    let sweeps = sweeps
-        .iter()
-        .map(|spec| Sweep::parse(spec, &base))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(Failure::input)?;
-    let campaign = Campaign {
-        sweeps,
-        ..Campaign::default()
-    };
-    campaign.check().map_err(Failure::input)?;
-    let start = Instant::now();
-    let points = compute(&base, &campaign, &model.0);
-    let wall = start.elapsed().as_secs_f64();
-    if let Some(p) = csv_path {
-        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| Failure::input(format!("{}: {e}", dir.display())))?;
-        }
-        windaxis_scenario::campaign::write_atomically(p, &csv(&campaign.sweeps, &points))
-            .map_err(Failure::run)?;
-    }
-    if let Some(dir) = plot_dir {
-        let written = crate::modes_plot::write_all(dir, &campaign.sweeps, &points)?;
-        eprintln!("wrote {} plot files into {}", written.len(), dir.display());
-    }
-    // Printed after the files are written: a reader that closes stdout early (`| head`) ends
-    // the program there (main's closed-stdout rule) with the files complete.
-    print_table(&campaign.sweeps, &points);
-    let failed = points
-        .iter()
-        .flat_map(|p| &p.models)
-        .filter(|(_, r)| r.is_err())
-        .count();
-    eprintln!(
-        "{} points × {} models, {failed} without modes, {wall:.2} s wall ({} threads)",
-        points.len(),
-        model.0.len(),
-        rayon::current_num_threads()
-    );
-    Ok(())
 }
 
 #[cfg(test)]

@@ -2,7 +2,6 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -22,32 +21,6 @@ use windaxis_scenario::sinks::{CsvSink, Fanout, McapSink, run_settings};
 
 use crate::Failure;
 use crate::outputs::{Kind, Plan};
-
-/// Set by Ctrl-C, SIGTERM or SIGHUP: the running model stops at its next step, the logs are
-/// finished and closed (a sweep keeps its finished rows). A second signal exits at once
-/// (status 130), leaving whatever `.tmp` files are open (`windaxis recover` completes an MCAP).
-/// One handler per process, shared by every caller.
-pub(crate) fn interrupt_flag() -> Arc<AtomicBool> {
-    static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
-    FLAG.get_or_init(|| {
-        let flag = Arc::new(AtomicBool::new(false));
-        let f = flag.clone();
-        let installed = ctrlc::set_handler(move || {
-            if f.swap(true, Ordering::SeqCst) {
-                eprintln!("windaxis: second signal: aborting at once");
-                std::process::exit(130);
-            }
-            eprintln!(
-                "windaxis: interrupted: finishing the files (a second signal aborts at once)"
-            );
-        });
-        if let Err(e) = installed {
-            eprintln!("warning: cannot handle Ctrl-C/SIGTERM/SIGHUP: {e}");
-        }
-        flag
-    })
-    .clone()
-}
 
 pub fn load(path: &Path) -> Result<Scenario, Failure> {
     reject_daveml(path)?;
@@ -203,7 +176,7 @@ fn run_into_logs(
     csv: Option<&Path>,
     extra: Option<&mut dyn Sink>,
 ) -> Result<Vec<RunEnd>, Failure> {
-    let interrupt = interrupt_flag();
+    let interrupt = crate::interrupt::interrupt_flag();
     if let Some(note) = run_settings(s).get("log_rate_note") {
         eprintln!("note: {note}");
     }

@@ -337,7 +337,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         .filter(|i| !done.contains(i))
         .collect();
 
-    let interrupt = crate::scenario_cmd::interrupt_flag();
+    let interrupt = crate::interrupt::interrupt_flag();
     let options = RunOptions {
         mcap_dir: a.mcap_dir.clone(),
         interrupt: interrupt.clone(),

@@ -6,25 +6,26 @@
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use nalgebra::{Matrix3, Vector3};
 use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::attitude::quaternion_from_euler;
 use windaxis_core::dynamics::Dynamics;
 use windaxis_core::earth::Earth;
-use windaxis_core::earth::geodetic::ned_from_ecef;
-use windaxis_core::feedback::{BlockDiagram, Controlled, ControlledDetail, MAX_STATES};
+use windaxis_core::feedback::Controlled;
 use windaxis_core::integrate::adaptive::run_adaptive;
 use windaxis_core::integrate::fixed::{FixedStep, run_fixed_step};
-use windaxis_core::record::{Evaluation, Record};
+use windaxis_core::record::Evaluation;
 use windaxis_core::state::{RigidBodyState, StateVector};
 use windaxis_core::vehicle::{AircraftDynamics, ControlSchedule, Environment};
 use windaxis_daveml::Model;
 use windaxis_daveml::vehicle::{
-    DavemlDetail, DavemlVehicle, DrivenInputs, EXTRA_STATES, SEA_LEVEL_DENSITY_KG_M3, VariableRef,
-    VehicleError, VehicleSpec,
+    DavemlVehicle, DrivenInputs, EXTRA_STATES, SEA_LEVEL_DENSITY_KG_M3, VariableRef, VehicleError,
+    VehicleSpec,
 };
 use windaxis_log::StateSample;
 
+pub use crate::case_dynamics::{
+    CASE_STATES, CaseDynamics, CaseRecord, CaseVehicle, DrivenSchedule, LocalOrigin, initial_rigid,
+};
 use crate::daveml_scenario::{
     CaseInitial, DavemlScenario, GeodeticInitial, InitialVelocity, VariableRole,
 };
@@ -39,64 +40,8 @@ use crate::sinks::motion_sample;
 use crate::step_check::{StepVerdict, check_step, feedback_state_name, flown_system_poles};
 use crate::units::{FOOT_M, KNOT_MPS, SLUG_KG};
 
-/// A DAVE-ML vehicle (its control law on the controller seam) with the scenario's
-/// `[[feedback]]` blocks on the same seam around it.
-pub type CaseVehicle = Controlled<DavemlVehicle, BlockDiagram>;
-
-/// The dynamics a DAVE-ML scenario flies.
-pub type CaseDynamics = AircraftDynamics<Earth, UsStandard1976, CaseVehicle, DrivenSchedule>;
-
-/// States of a DAVE-ML vehicle run: the rigid body, the vehicle's extra states and room for
-/// the feedback blocks' states.
-pub const CASE_STATES: usize = 13 + EXTRA_STATES + MAX_STATES;
-
-/// A record of a DAVE-ML vehicle run.
-pub type CaseRecord = Record<ControlledDetail<DavemlDetail>>;
-
 const POUND_FORCE_N: f64 = SLUG_KG * FOOT_M;
 const NMI_M: f64 = 1852.0;
-
-/// The scenario's time signals on DAVE-ML variables, in the order the vehicle was told.
-#[derive(Debug, Clone, Default)]
-pub struct DrivenSchedule {
-    signals: Vec<Signal>,
-    breakpoints_s: Vec<f64>,
-}
-
-impl DrivenSchedule {
-    pub fn new(signals: Vec<Signal>) -> Self {
-        Self::with_breakpoints(signals, &[])
-    }
-
-    /// The signals, with more times at which the vehicle's inputs switch (feed starts).
-    pub fn with_breakpoints(signals: Vec<Signal>, more_s: &[f64]) -> Self {
-        let mut breakpoints_s: Vec<f64> = signals.iter().flat_map(Signal::breakpoints_s).collect();
-        breakpoints_s.extend_from_slice(more_s);
-        breakpoints_s.sort_by(f64::total_cmp);
-        breakpoints_s.dedup();
-        DrivenSchedule {
-            signals,
-            breakpoints_s,
-        }
-    }
-}
-
-impl ControlSchedule<DrivenInputs> for DrivenSchedule {
-    #[inline]
-    fn controls(&self, t_s: f64) -> DrivenInputs {
-        let mut v = DrivenInputs {
-            time_s: t_s,
-            ..DrivenInputs::default()
-        };
-        for (slot, s) in v.signals.iter_mut().zip(&self.signals) {
-            *slot = s.value(t_s);
-        }
-        v
-    }
-    fn breakpoints_s(&self) -> &[f64] {
-        &self.breakpoints_s
-    }
-}
 
 /// A feedback block's output, in the variable's own units, added to its driven slot.
 fn add_feedback(inputs: &mut DrivenInputs, slot: usize, value: f64) {
@@ -116,51 +61,6 @@ pub struct PreparedCase {
     origin: Option<LocalOrigin>,
     /// A fixed step that is stable but coarse for the fastest pole ([`crate::step_check`]).
     pub step_warning: Option<String>,
-}
-
-/// A local NED frame at a point: ECEF → NED there, and the point's ECEF position.
-pub type LocalOrigin = (Matrix3<f64>, Vector3<f64>);
-
-/// The rigid-body state of a geodetic initial condition on any of the Earth models, and (round
-/// Earth) the initial point's NED axes and ECEF position.
-pub fn initial_rigid(
-    earth: &Earth,
-    init: &GeodeticInitial,
-) -> (RigidBodyState, Option<LocalOrigin>) {
-    match earth {
-        Earth::Round(round) => {
-            let velocity_ned = match init.velocity {
-                InitialVelocity::Ned(v) => v,
-                InitialVelocity::Body(v) => quaternion_from_euler(&init.euler) * v,
-            };
-            let rigid = round.initial_state(
-                0.0,
-                &init.position,
-                &velocity_ned,
-                &init.euler,
-                &init.body_rates_rps,
-                init.rates_relative_to,
-            );
-            let ecef = round.ellipsoid.ecef_from_geodetic(&init.position);
-            let ned = ned_from_ecef(init.position.latitude_rad, init.position.longitude_rad);
-            (rigid, Some((ned, ecef)))
-        }
-        Earth::Flat(_) => {
-            let attitude = quaternion_from_euler(&init.euler);
-            let velocity_body = match init.velocity {
-                InitialVelocity::Ned(v) => attitude.inverse() * v,
-                InitialVelocity::Body(v) => v,
-            };
-            let rigid = RigidBodyState {
-                position_m: Vector3::new(0.0, 0.0, -init.position.altitude_m),
-                velocity_mps: velocity_body,
-                attitude: *attitude.quaternion(),
-                // On the flat Earth the Earth is the inertial frame (and NED does not turn).
-                angular_rate_rps: init.body_rates_rps,
-            };
-            (rigid, None)
-        }
-    }
 }
 
 /// The course of the line `lateralDeviationError` is measured from: the initial ground track

@@ -18,14 +18,14 @@ use windaxis_core::gravity::Gravity;
 use windaxis_core::wind::WindField;
 use windaxis_daveml::vehicle::Constant;
 
-use crate::daveml_trim::TrimResiduals;
-use crate::error::{At, Context, FileError, Num, NumArray, Str, name_of};
+use crate::error::{
+    At, Context, FileError, Num, NumArray, Str, first_given, name_of, rounded, span_of,
+};
 use crate::feedback_file::{BlockRaw, Targets, validate_feedback};
 use crate::input_kinds::{KindKeys, Target, add_component, validate_kind};
 use crate::scenario::{Feedback, OutputSettings, Simulation};
 use crate::scenario_file::{
-    OutputRaw, SCENARIO_SCHEMA_VERSION, SimulationRaw, first_given, rounded, span_of,
-    validate_output, validate_simulation,
+    OutputRaw, SCENARIO_SCHEMA_VERSION, SimulationRaw, validate_output, validate_simulation,
 };
 use crate::signals::Signal;
 use crate::units::{FOOT_M, KNOT_MPS, RAD_PER_DEG};
@@ -98,6 +98,15 @@ pub struct TrimCondition {
     /// Whether the flight keeps the adjusted values (`[trim] keep_adjusted`, default true);
     /// otherwise they return to their values before the trim and only the state is used.
     pub keep_adjusted: bool,
+}
+
+/// Which accelerations the trim zeroes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrimResiduals {
+    /// u̇, ẇ, q̇.
+    Longitudinal,
+    /// u̇, v̇, ẇ, ṗ, q̇, ṙ.
+    All,
 }
 
 /// How the run starts.

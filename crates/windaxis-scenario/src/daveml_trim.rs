@@ -25,8 +25,8 @@ use windaxis_core::state::{ANGULAR_RATE, RigidBodyState};
 
 use windaxis_daveml::vehicle::VariableRef;
 
-use crate::check_case::{CASE_STATES, CaseDynamics, CaseRecord, initial_rigid};
-use crate::daveml_scenario::{GeodeticInitial, InitialVelocity, TrimCondition};
+use crate::case_dynamics::{CASE_STATES, CaseDynamics, CaseRecord, initial_rigid};
+use crate::daveml_scenario::{GeodeticInitial, InitialVelocity, TrimCondition, TrimResiduals};
 
 /// Residual norm at which the trim is converged, m/s².
 pub const TRIM_TOLERANCE_MPS2: f64 = 1e-10;
@@ -186,26 +186,16 @@ fn held_unknowns(
     held
 }
 
-/// Which accelerations the trim zeroes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TrimResiduals {
-    /// u̇, ẇ, q̇.
-    Longitudinal,
-    /// u̇, v̇, ẇ, ṗ, q̇, ṙ.
-    All,
-}
-
-impl TrimResiduals {
-    fn indices(self) -> &'static [usize] {
-        match self {
-            TrimResiduals::Longitudinal => &[0, 2, 4],
-            TrimResiduals::All => &[0, 1, 2, 3, 4, 5],
-        }
+/// The residuals (of u̇, v̇, ẇ, ṗ, q̇, ṙ) the trim zeroes.
+fn residual_indices(which: TrimResiduals) -> &'static [usize] {
+    match which {
+        TrimResiduals::Longitudinal => &[0, 2, 4],
+        TrimResiduals::All => &[0, 1, 2, 3, 4, 5],
     }
 }
 
 fn weighted(r: &[f64; 6], which: TrimResiduals) -> DVector<f64> {
-    let idx = which.indices();
+    let idx = residual_indices(which);
     DVector::from_iterator(
         idx.len(),
         idx.iter()

@@ -7,8 +7,9 @@ use std::ops::Range;
 
 use windaxis_core::integrate::fixed::{FixedStep, GridError};
 
-use crate::error::{At, FileError, Num, Str, line_column, name_of};
-use crate::scenario_file::{first_given, optional, rounded, span_of};
+use crate::error::{
+    At, FileError, Num, Str, first_given, line_column, name_of, optional, rounded, span_of,
+};
 use crate::signals::{Component, Signal, Switch};
 use crate::units::RAD_PER_DEG;
 

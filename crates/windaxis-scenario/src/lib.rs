@@ -16,6 +16,7 @@
 
 pub mod aircraft_file;
 pub mod campaign;
+pub mod case_dynamics;
 pub mod check_case;
 pub mod compare;
 pub mod daveml_scenario;

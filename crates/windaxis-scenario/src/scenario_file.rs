@@ -23,7 +23,8 @@ use windaxis_core::wind::WindField;
 
 use crate::aircraft_file::{TERM_KEYS, force_axes_name, parse_aircraft};
 use crate::error::{
-    At, Context, FileError, Num, NumArray, Str, join, key_span, name_of, spelling_list, suggestions,
+    At, Context, FileError, Num, NumArray, Str, first_given, join, key_span, name_of, optional,
+    rounded, span_of, spelling_list, suggestions,
 };
 use crate::input_kinds::{KindKeys, Target, add_component, validate_kind};
 use crate::outputs::Output;
@@ -305,40 +306,6 @@ impl ScenarioRaw {
             analysis,
         })
     }
-}
-
-/// An optional finite number × `factor` (e.g. degrees to rad), `default` when absent.
-pub(crate) fn optional(
-    at: &At<'_>,
-    key: &'static str,
-    n: &Option<Num>,
-    factor: f64,
-    default: f64,
-) -> Result<f64, FileError> {
-    match n {
-        Some(n) => at.scaled(key, n.span(), at.finite(key, n)?, factor),
-        None => Ok(default),
-    }
-}
-
-/// A number for messages: rounded to 9 decimals, shortest decimal (`1.01`, not
-/// `1.0100000000000002`; `-30`, not `-29.999999999999996`).
-pub(crate) fn rounded(x: f64) -> String {
-    let r = (x * 1e9).round() / 1e9;
-    format!("{}", if r.is_finite() { r } else { x })
-}
-
-/// The first given key (in file order) of `keys`, with its span.
-pub(crate) fn first_given(
-    keys: &[(&'static str, Option<Range<usize>>)],
-) -> Option<(&'static str, Range<usize>)> {
-    keys.iter()
-        .filter_map(|(k, s)| s.clone().map(|s| (*k, s)))
-        .min_by_key(|(_, s)| s.start)
-}
-
-pub(crate) fn span_of<T>(v: &Option<Spanned<T>>) -> Option<Range<usize>> {
-    v.as_ref().map(|s| s.span())
 }
 
 // --- [models] ---------------------------------------------------------------------------------
