@@ -836,6 +836,37 @@ fn inputs_may_be_an_inline_array() {
     );
 }
 
+/// `switch` (docs/scenario-format.md, "When an input acts"): "after" makes the signal switch for
+/// t > t_b (the step's value at its start time is still the old one), the entries on one channel
+/// must agree, and another word is refused with the accepted ones.
+#[test]
+fn switch_after_and_its_errors() {
+    let step =
+        "[[inputs]]\nchannel = \"rudder\"\nkind = \"step\"\nstart_s = 1.0\namplitude_deg = 2.0\n";
+    let s = inline(&format!("{step}switch = \"after\"\n")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.inputs.rudder.switch, Switch::After);
+    assert_eq!(s.inputs.rudder.value(1.0), 0.0);
+    assert_eq!(s.inputs.rudder.value(1.0 + 1e-9), 2.0 * DEG);
+    assert_eq!(inline(step).unwrap().inputs.rudder.value(1.0), 2.0 * DEG);
+    // A second entry on the rudder without `switch` ("at") disagrees: refused at its `kind`.
+    let e = inline(&format!("{step}switch = \"after\"\n{step}")).unwrap_err();
+    assert_eq!(e.field, "inputs[1].kind", "{e}");
+    assert!(
+        e.reason
+            .contains("differs from the earlier inputs on rudder"),
+        "{e}"
+    );
+    // Another channel may switch its own way.
+    let other = step.replace("rudder", "aileron");
+    assert!(inline(&format!("{step}switch = \"after\"\n{other}")).is_ok());
+    let e = inline(&format!("{step}switch = \"later\"\n")).unwrap_err();
+    assert_eq!(e.field, "inputs[0].switch", "{e}");
+    assert!(
+        e.reason.contains("\"at\"") && e.reason.contains("\"after\""),
+        "{e}"
+    );
+}
+
 #[test]
 fn trim_keys_are_errors_in_state_mode() {
     let text = std::fs::read_to_string(data("good/state.toml")).unwrap();
