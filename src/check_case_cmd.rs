@@ -125,7 +125,6 @@ fn write_table(table: &Table, path: &Path) -> Result<(), Failure> {
         .map_err(|e| Failure::run(format!("{}: cannot write: {e}", path.display())))
 }
 
-/// `windaxis validate` of a DAVE-ML vehicle scenario: files loaded and wired, trim solved.
 /// The case ready to fly, its step warning printed.
 fn prepared(s: &DavemlScenario) -> Result<PreparedCase, Failure> {
     let case = prepare_case(s).map_err(Failure::input)?;
@@ -135,6 +134,7 @@ fn prepared(s: &DavemlScenario) -> Result<PreparedCase, Failure> {
     Ok(case)
 }
 
+/// `windaxis validate` of a DAVE-ML vehicle scenario: files loaded and wired, trim solved.
 pub fn validate(path: &Path) -> Result<(), Failure> {
     let s = load(path)?;
     note_missing_reference(&s);

@@ -177,6 +177,11 @@ pub(crate) fn analyse_at(
     })
 }
 
+/// Whether [`write_matrices`] may write a file of this name (`<model>_A.csv`, `<model>_B.csv`).
+fn writes_matrix(name: &str) -> bool {
+    name.ends_with("_A.csv") || name.ends_with("_B.csv")
+}
+
 /// Writes `<dir>/<model>_A.csv` and `<model>_B.csv`: a header of column names, then one row per
 /// state (state name first).
 fn write_matrices(dir: &Path, a: &Analysis) -> Result<(), Failure> {
@@ -216,7 +221,7 @@ pub fn run(
                 "--csv-dir",
                 dir,
                 crate::outputs::Kind::Dir {
-                    writes: |name| name.ends_with("_A.csv") || name.ends_with("_B.csv"),
+                    writes: writes_matrix,
                 },
             )
             .check()?;

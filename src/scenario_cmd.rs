@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use serde_json::json;
+use windaxis_scenario::FileError;
 use windaxis_scenario::compare::{
     Comparison, FitCheck, LinearCheckError, LinearRange, ResponseFit, STEADY_DRIFT_SHARE, compare,
     series_for,
@@ -43,34 +44,22 @@ pub fn reject_daveml(path: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
-/// `LINE:COLUMN: FIELD` of the key `key` of the table `[table]` in a scenario's text (of the
-/// table's header without a key, or when the key is not written there), for errors found after
-/// parsing (a trim of the `[initial]` condition, a step size).
-fn position(text: &str, table: &str, key: Option<&str>) -> Option<String> {
+/// `LINE:1: [table]` of the header of `[table]` in a scenario's text, for errors found after
+/// parsing that belong to a whole table (a trim of the `[initial]` condition).
+fn table_position(text: &str, table: &str) -> Option<String> {
     let header = format!("[{table}]");
-    let lines: Vec<&str> = text.lines().collect();
-    let start = lines.iter().position(|l| l.trim() == header)?;
-    let at_key = key.and_then(|key| {
-        lines[start + 1..]
-            .iter()
-            .take_while(|l| !l.trim_start().starts_with('['))
-            .position(|l| l.split_once('=').is_some_and(|(k, _)| k.trim() == key))
-    });
-    Some(match (key, at_key) {
-        (Some(key), Some(i)) => {
-            let line = lines[start + 1 + i];
-            let column = line.len() - line.trim_start().len() + 1;
-            format!("{}:{column}: {table}.{key}", start + 2 + i)
-        }
-        _ => format!("{}:1: [{table}]", start + 1),
-    })
+    let line = text.lines().position(|l| l.trim() == header)?;
+    Some(format!("{}:1: {header}", line + 1))
 }
 
 fn prepared(s: &Scenario) -> Result<Vec<PreparedModel>, Failure> {
     let models = prepare(s).map_err(|e| {
         let at = match e {
-            PrepareError::Trim { .. } => position(&s.text, "initial", None),
-            PrepareError::Step { .. } => position(&s.text, "simulation", Some("step_s")),
+            PrepareError::Trim { .. } => table_position(&s.text, "initial"),
+            PrepareError::Step { .. } => {
+                let site = FileError::at_key(&s.path, &s.text, "simulation.step_s", e.to_string());
+                return Failure::input(site.to_string());
+            }
             PrepareError::Data { .. } => None,
         };
         match at {

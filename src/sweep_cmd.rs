@@ -296,15 +296,11 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         plan.input("the sweep file", f);
     }
     if let Some(dir) = &a.mcap_dir {
-        // The campaign's per-run logs, `run_<index>_<model>.mcap`, written through `.tmp`.
         plan.output(
             "--mcap-dir",
             dir,
             Kind::Dir {
-                writes: |name| {
-                    name.starts_with("run_")
-                        && (name.ends_with(".mcap") || name.ends_with(".mcap.tmp"))
-                },
+                writes: windaxis_scenario::campaign::writes_run_log,
             },
         );
     }

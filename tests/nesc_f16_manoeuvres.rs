@@ -55,6 +55,26 @@ fn fly(case: &str) -> Option<Table> {
     fly_file(&root().join(format!("scenarios/nesc/{case}.toml")), case)
 }
 
+/// A shipped case with `from` replaced by `to` in its text, flown.
+fn fly_variant(case: &str, from: &str, to: &str, name: &str) -> Option<Table> {
+    let text = std::fs::read_to_string(root().join(format!("scenarios/nesc/{case}.toml"))).unwrap();
+    assert!(text.contains(from), "{case} has no `{from}`");
+    let variant = common::scratch("nesc-f16", &format!("{name}.toml"));
+    std::fs::write(&variant, text.replace(from, to)).unwrap();
+    fly_file(&variant, name)
+}
+
+/// `windaxis validate` of a shipped case: its printed trim and initial condition.
+fn validate_text(case: &str) -> String {
+    let out = common::windaxis()
+        .env("WINDAXIS_NESC_DIR", nesc_dir().unwrap())
+        .arg("validate")
+        .arg(root().join(format!("scenarios/nesc/{case}.toml")))
+        .output()
+        .unwrap();
+    common::success_stdout(&out)
+}
+
 fn fly_file(scenario: &std::path::Path, case: &str) -> Option<Table> {
     let dir = nesc_dir()?;
     let table = run_case(&dir, scenario, "nesc-f16", case);
@@ -148,6 +168,21 @@ fn case_13p4_lateral_side_step() {
     );
     let roll = t.at("eulerAngle_deg_Roll", 20.1);
     assert!((roll - 4.164).abs() < 0.05, "roll at 20.1 s: {roll}°");
+    // The scenario comment's numbers for switch = "at".
+    let at = fly_variant(
+        "atmos_13p4_subsonic_lateral_offset_f16",
+        "switch = \"after\"\n",
+        "",
+        "atmos_13p4_at",
+    )
+    .unwrap();
+    let l_at = at.at("aero_bodyMoment_ftlbf_L", 20.0);
+    assert!(
+        (l_at - 176_335.0).abs() < 1.0,
+        "L at 20 s with \"at\": {l_at}"
+    );
+    let lead = at.at("eulerAngle_deg_Roll", 20.1) - 4.164;
+    assert!((lead - 0.48).abs() < 0.005, "roll lead at 20.1 s: {lead}°");
     let (lat0, lon0) = (t.at("latitude_deg", 0.0), t.at("longitude_deg", 0.0));
     // Offset to the right of the initial 45° line: local north/east over a few nmi (the
     // meridian and prime-vertical radii of curvature at the start).
@@ -252,14 +287,25 @@ fn case_15_circle_round_the_north_pole() {
     // with the trimmed constants kept.
     assert!((t.at("aero_bodyMoment_ftlbf_M", 0.1) - 3834.1).abs() < 0.5);
     assert!((t.at("altitudeMsl_ft", 180.0) - 9994.90).abs() < 0.005);
-    let text =
-        std::fs::read_to_string(root().join("scenarios/nesc/atmos_15_circle_north_pole_f16.toml"))
-            .unwrap();
-    let kept = common::scratch("nesc-f16", "atmos_15_kept.toml");
-    std::fs::write(&kept, text.replace("keep_adjusted = false\n", "")).unwrap();
-    let kept = fly_file(&kept, "atmos_15_kept").unwrap();
+    let kept = fly_variant(
+        "atmos_15_circle_north_pole_f16",
+        "keep_adjusted = false\n",
+        "",
+        "atmos_15_kept",
+    )
+    .unwrap();
     let h = kept.at("altitudeMsl_ft", 180.0);
     assert!((h - 9995.59).abs() < 0.005, "{h}");
+    // The trim the comment quotes: pitch 2.68723° (SIM 05 at t = 0: 2.687221°, within 6e-6°) and
+    // the law's stick and throttle trims 0.2393 and 0.1450.
+    let pitch = t.at("eulerAngle_deg_Pitch", 0.0);
+    assert!((pitch - 2.68723).abs() < 5e-6 && (pitch - 2.687_221).abs() < 6e-6);
+    let trim = validate_text("atmos_15_circle_north_pole_f16");
+    assert!(
+        trim.contains("trimmedPilotControl_throttle = 0.1449")
+            && trim.contains("trimmedPilotControl_long = 0.2392"),
+        "{trim}"
+    );
 }
 
 /// Cases 15 and 16 (`[trim] keep_adjusted = false`): the law flies with F16_gnc.dml's own stick
@@ -307,6 +353,13 @@ fn case_16_circle_across_the_date_line() {
         "a jump in the Earth-fixed position"
     );
     law_starts_from_its_own_trim_constants(&t, 1393.56, 9995.4988);
+    // The comment's trim values: 0.1675 and 0.1406.
+    let trim = validate_text("atmos_16_circle_equator_dateline_f16");
+    assert!(
+        trim.contains("trimmedPilotControl_throttle = 0.1405")
+            && trim.contains("trimmedPilotControl_long = 0.1674"),
+        "{trim}"
+    );
 }
 
 /// No step of the Earth-fixed position longer than the ground speed allows (0.1 s samples).

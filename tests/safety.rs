@@ -47,6 +47,11 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Each file with its text now, for `assert_refused`'s check that it is unchanged.
+fn snapshot<const N: usize>(files: [&Path; N]) -> [(PathBuf, String); N] {
+    files.map(|f| (f.to_path_buf(), std::fs::read_to_string(f).unwrap()))
+}
+
 /// Exit 2, the message names `path` and contains `reason`, and `unchanged` files kept their text.
 fn assert_refused(o: &Output, path: &Path, reason: &str, unchanged: &[(&Path, &str)]) {
     let err = stderr(o);
@@ -74,12 +79,8 @@ macro_rules! args {
 fn outputs_that_are_inputs_are_refused_before_anything_is_written() {
     let d = dir("inputs");
     let (scenario, aircraft) = scenario_in(&d, SHORT, "");
-    let s_text = std::fs::read_to_string(&scenario).unwrap();
-    let a_text = std::fs::read_to_string(&aircraft).unwrap();
-    let keep = [
-        (scenario.as_path(), s_text.as_str()),
-        (aircraft.as_path(), a_text.as_str()),
-    ];
+    let kept = snapshot([&scenario, &aircraft]);
+    let keep = kept.each_ref().map(|(p, t)| (p.as_path(), t.as_str()));
     // run -o the scenario, --csv its aircraft file.
     let o = run(args!("run", &scenario, "-o", &scenario));
     assert_refused(&o, &scenario, "it is the scenario", &keep);
@@ -146,12 +147,8 @@ fn outputs_that_are_inputs_are_refused_before_anything_is_written() {
 fn files_written_into_output_directories_are_checked_like_outputs() {
     let d = dir("inside");
     let (scenario, aircraft) = scenario_in(&d, SHORT, "");
-    let s_text = std::fs::read_to_string(&scenario).unwrap();
-    let a_text = std::fs::read_to_string(&aircraft).unwrap();
-    let keep = [
-        (scenario.as_path(), s_text.as_str()),
-        (aircraft.as_path(), a_text.as_str()),
-    ];
+    let kept = snapshot([&scenario, &aircraft]);
+    let keep = kept.each_ref().map(|(p, t)| (p.as_path(), t.as_str()));
     let sub = |name: &str| {
         let p = d.join(name);
         std::fs::create_dir_all(&p).unwrap();

@@ -7,12 +7,17 @@ use std::process::Command;
 
 /// The JSON a successful command printed; a failed command fails the test with its stderr.
 pub fn json_stdout(out: &std::process::Output) -> serde_json::Value {
+    serde_json::from_str(&success_stdout(out)).unwrap()
+}
+
+/// The standard output of a command that must have succeeded (its stderr otherwise).
+pub fn success_stdout(out: &std::process::Output) -> String {
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    serde_json::from_slice(&out.stdout).unwrap()
+    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 /// The `windaxis` binary under test.

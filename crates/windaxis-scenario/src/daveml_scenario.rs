@@ -964,7 +964,7 @@ fn validate_inputs(
         add_component(
             &at,
             &r.kind_keys(),
-            &variable,
+            &target,
             &mut out[index].signal,
             component,
         )?;

@@ -143,12 +143,7 @@ fn evaluated(
 /// The trim's unknowns (α, fed to the files as `angleOfAttack`, and the adjusted variables)
 /// where a file holds its tables or limits the variable: each as "name = value units outside
 /// lo … hi units (file)".
-fn held_unknowns(
-    d: &CaseDynamics,
-    t: &TrimCondition,
-    slots: &[VariableRef],
-    record: &CaseRecord,
-) -> Vec<String> {
+fn held_unknowns(d: &CaseDynamics, slots: &[VariableRef], record: &CaseRecord) -> Vec<String> {
     let vehicle = &d.load_model.inner;
     let describe = |v: VariableRef, value: f64, lo: f64, hi: f64| {
         let info = vehicle.variable(v);
@@ -165,25 +160,29 @@ fn held_unknowns(
             || slots.contains(&v)
             || slots.iter().any(|&s| &vehicle.variable(s).name == name)
     };
-    let mut held: Vec<String> = vehicle
+    let mut held: Vec<(VariableRef, String)> = vehicle
         .held_inputs(&record.detail.inner)
         .into_iter()
         .filter(|(v, _)| is_unknown(*v))
-        .map(|(v, h)| describe(v, h.value, h.lo, h.hi))
+        .map(|(v, h)| (v, describe(v, h.value, h.lo, h.hi)))
         .collect();
-    // An adjusted variable's own minValue/maxValue: the file clamps what the trim sets.
-    for (&v, name) in slots.iter().zip(&t.adjust) {
+    // An adjusted variable's own minValue/maxValue: the file clamps what the trim sets (said
+    // once per variable: not again when a table already holds it).
+    for &v in slots {
         let info = vehicle.variable(v);
         let value = vehicle.constant(v);
         let (lo, hi) = (
             info.min_value.unwrap_or(f64::NEG_INFINITY),
             info.max_value.unwrap_or(f64::INFINITY),
         );
-        if !(lo..=hi).contains(&value) && !held.iter().any(|h| h.starts_with(name.as_str())) {
-            held.push(describe(v, value, lo, hi));
+        let said = held
+            .iter()
+            .any(|&(w, _)| vehicle.variable(w).name == info.name);
+        if !(lo..=hi).contains(&value) && !said {
+            held.push((v, describe(v, value, lo, hi)));
         }
     }
-    held
+    held.into_iter().map(|(_, text)| text).collect()
 }
 
 /// The residuals (of u̇, v̇, ẇ, ṗ, q̇, ṙ) the trim zeroes.
@@ -352,7 +351,7 @@ pub fn trim_case(d: &mut CaseDynamics, t: &TrimCondition) -> Result<TrimResult, 
                 .join(", "),
         });
     }
-    let held = held_unknowns(d, t, &slots, &record);
+    let held = held_unknowns(d, &slots, &record);
     if !held.is_empty() {
         return Err(TrimError::OutsideData {
             alpha_deg: u[0].to_degrees(),

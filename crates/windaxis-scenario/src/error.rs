@@ -681,10 +681,13 @@ impl FileError {
     }
 
     /// The error `reason` at the key `path` (dotted) of a file's `text`, for what is found
-    /// after parsing (a step size against the dynamics); at 1:1 when the key is not written.
+    /// after parsing (a step size against the dynamics); at its table's header when the key is
+    /// not written (a default), at 1:1 when neither is.
     pub fn at_key(file: &Path, text: &str, path: &str, reason: impl Into<String>) -> FileError {
-        let (line, column) =
-            key_span(text, path).map_or((1, 1), |span| line_column(text, span.start));
+        let table = path.rsplit_once('.').map(|(t, _)| t);
+        let (line, column) = key_span(text, path)
+            .or_else(|| table.and_then(|t| key_span(text, t)))
+            .map_or((1, 1), |span| line_column(text, span.start));
         FileError {
             file: file.display().to_string(),
             line,

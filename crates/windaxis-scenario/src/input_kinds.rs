@@ -349,7 +349,7 @@ fn backticked(keys: &[&str]) -> String {
 pub(crate) fn add_component(
     at: &At<'_>,
     keys: &KindKeys<'_>,
-    target: &str,
+    target: &Target<'_>,
     signal: &mut Signal,
     component: Component,
 ) -> Result<(), FileError> {
@@ -375,10 +375,11 @@ pub(crate) fn add_component(
             key,
             span,
             format!(
-                "switch = \"{}\" differs from the earlier inputs on {target} (\"{}\"): every input on one {} switches the same way",
+                "switch = \"{}\" differs from the earlier inputs on {} (\"{}\"): every input on one {} switches the same way",
                 name(switch),
+                target.name,
                 name(signal.switch),
-                if at.path.contains("vehicle") { "variable" } else { "channel" }
+                target.key
             ),
         ));
     }

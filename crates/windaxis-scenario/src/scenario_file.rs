@@ -980,9 +980,18 @@ fn validate_inputs(
             Channel::Throttle => &mut inputs.throttle,
         };
         let keys = entry.get_ref().kind_keys();
-        add_component(&at, &keys, channel_name(channel), signal, component)?;
+        add_component(&at, &keys, &channel_target(channel), signal, component)?;
     }
     Ok(inputs)
+}
+
+/// What an `[[inputs]]` entry on `channel` drives, for its messages.
+fn channel_target(channel: Channel) -> Target<'static> {
+    Target {
+        key: "channel",
+        name: channel_name(channel),
+        amplitude_key: amplitude_key(channel),
+    }
 }
 
 fn validate_input(
@@ -1000,11 +1009,7 @@ fn validate_input(
             )));
         }
     };
-    let target = Target {
-        key: "channel",
-        name: channel_name(channel),
-        amplitude_key: amplitude_key(channel),
-    };
+    let target = channel_target(channel);
     let component = validate_kind(
         at,
         &r.kind_keys(),

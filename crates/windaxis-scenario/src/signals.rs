@@ -378,34 +378,23 @@ mod tests {
 
     #[test]
     fn sums_and_breakpoints() {
+        let mut components = step_and_pulse();
+        components.push(Component::Doublet {
+            start_s: 1.0,
+            width_s: 0.5,
+            amplitude: 2.0,
+        });
         let s = Signal {
-            components: vec![
-                Component::Step {
-                    start_s: 0.0,
-                    amplitude: 0.1,
-                },
-                Component::Pulse {
-                    start_s: 1.0,
-                    width_s: 0.25,
-                    amplitude: 1.0,
-                },
-                Component::Doublet {
-                    start_s: 1.0,
-                    width_s: 0.5,
-                    amplitude: 2.0,
-                },
-            ],
+            components,
             switch: Switch::At,
         };
         assert!((s.value(1.1) - 3.1).abs() < 1e-15);
         assert_eq!(s.breakpoints_s(), vec![0.0, 1.0, 1.25, 1.5, 2.0]);
     }
 
-    /// `switch = "after"`: at each switch time the old value, just after it the new one; in
-    /// between the two conventions agree (the same sum as above: 0.1 + 1 + 2 on (1, 1.25)).
-    #[test]
-    fn after_is_left_continuous_at_the_switches() {
-        let components = vec![
+    /// A step of 0.1 at 0 s and a pulse of 1 from 1 s to 1.25 s.
+    fn step_and_pulse() -> Vec<Component> {
+        vec![
             Component::Step {
                 start_s: 0.0,
                 amplitude: 0.1,
@@ -415,7 +404,14 @@ mod tests {
                 width_s: 0.25,
                 amplitude: 1.0,
             },
-        ];
+        ]
+    }
+
+    /// `switch = "after"`: at each switch time the old value, just after it the new one; in
+    /// between the two conventions agree.
+    #[test]
+    fn after_is_left_continuous_at_the_switches() {
+        let components = step_and_pulse();
         let at = Signal {
             components: components.clone(),
             switch: Switch::At,

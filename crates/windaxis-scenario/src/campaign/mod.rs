@@ -42,6 +42,17 @@ pub const MAX_SWEEP_POINTS: usize = 1_000_000;
 /// The most runs a campaign may have (sweep grid × Monte Carlo samples).
 pub const MAX_CAMPAIGN_RUNS: usize = 1_000_000_000_000;
 
+/// The file name of run `index`'s log in `--mcap-dir`: `run_<index, 6 digits>_<model>.mcap`.
+fn run_log_name(index: usize, model: &str) -> String {
+    format!("run_{index:06}_{model}.mcap")
+}
+
+/// Whether a campaign may write a file of this name into its `--mcap-dir`: a run's log
+/// ([`run_log_name`]) or the `.tmp` it is written through.
+pub fn writes_run_log(name: &str) -> bool {
+    name.starts_with("run_") && (name.ends_with(".mcap") || name.ends_with(".mcap.tmp"))
+}
+
 /// One swept field: `PATH=MIN:MAX:N`, N points from MIN to MAX (N = 1: MIN).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
@@ -476,8 +487,7 @@ impl Campaign {
         let interrupt = &options.interrupt;
         let end = match &options.mcap_dir {
             Some(dir) => {
-                let name = one.models[0].model.name();
-                let path = dir.join(format!("run_{index:06}_{name}.mcap"));
+                let path = dir.join(run_log_name(index, one.models[0].model.name()));
                 let mut log = McapSink::create(&path, one, &prepared)
                     .map_err(|e| format!("{}: {e}", path.display()))?;
                 let end = fly(
