@@ -134,7 +134,8 @@ fn fly_models(
     interrupt: &AtomicBool,
 ) -> Result<Vec<RunEnd>, Failure> {
     let mut progress = Progress::new(s.name.clone());
-    fly_all(s, models, sink, interrupt, &mut |f| progress.update(f)).map_err(Failure::run)
+    fly_all(s, models, sink, interrupt, &mut |f| progress.update(f))
+        .map_err(|e| Failure::run(e.to_string()))
 }
 
 fn default_mcap(s: &Scenario) -> PathBuf {

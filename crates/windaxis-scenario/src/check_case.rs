@@ -3,16 +3,13 @@
 //! turned into a row of the NESC table (column names and US customary units of
 //! NASA/TM-2015-218675) and a [`StateSample`] for the MCAP.
 
-use std::ops::ControlFlow;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::attitude::quaternion_from_euler;
 use windaxis_core::dynamics::Dynamics;
 use windaxis_core::earth::Earth;
 use windaxis_core::feedback::Controlled;
-use windaxis_core::integrate::adaptive::run_adaptive;
-use windaxis_core::integrate::fixed::{FixedStep, run_fixed_step};
 use windaxis_core::record::Evaluation;
 use windaxis_core::state::{RigidBodyState, StateVector};
 use windaxis_core::vehicle::{AircraftDynamics, ControlSchedule, Environment};
@@ -30,10 +27,10 @@ use crate::daveml_scenario::{
     CaseInitial, DavemlScenario, GeodeticInitial, InitialVelocity, VariableRole,
 };
 use crate::daveml_trim::{TrimError, TrimResult, trim_case, trim_state};
+use crate::driver::{Flight, RunError, StopReason, fly_dynamics};
 use crate::error::FileError;
 use crate::feedback_file::FEEDBACK_SIGNAL_PREFIX;
 use crate::nesc::Table;
-use crate::run::{StopReason, log_decimation};
 use crate::scenario::Integrator;
 use crate::signals::Signal;
 use crate::sinks::motion_sample;
@@ -166,7 +163,7 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
             signals,
             &s.feed_start_s.iter().map(|(_, t)| *t).collect::<Vec<_>>(),
         ),
-        euler_every_evaluation: false,
+        euler_every_evaluation: s.stop.needs_euler(),
     };
     let (init, trim) = match &s.initial {
         CaseInitial::State(init) => (init.clone(), None),
@@ -267,69 +264,39 @@ pub struct CaseEnd {
     pub reason: StopReason,
 }
 
-/// Flies the case, calling `sample` with every logged (t, state, record).
+/// Flies the case, calling `sample` with every logged (t, state, record); a sink that fails
+/// ends the run as failed, at the time of the sample it did not take.
 pub fn fly_case(
     s: &DavemlScenario,
     case: &PreparedCase,
     interrupt: &AtomicBool,
     sample: &mut dyn FnMut(f64, &StateVector<CASE_STATES>, &CaseRecord) -> Result<(), String>,
 ) -> CaseEnd {
-    let duration = s.simulation.duration_s;
-    let mut failure = None;
-    let mut observe =
-        |_i: u64, t: f64, x: &StateVector<CASE_STATES>, r: &CaseRecord, sampled: bool| {
-            if interrupt.load(Ordering::Relaxed) {
-                return ControlFlow::Break(StopReason::Interrupted);
-            }
-            if sampled && let Err(e) = sample(t, x, r) {
-                failure = Some(e);
-                return ControlFlow::Break(StopReason::Failed("a sink failed".into()));
-            }
-            ControlFlow::Continue(())
-        };
-    let result = match &s.simulation.integrator {
-        Integrator::Rk4 { step_s } => match FixedStep::new(0.0, *step_s, duration) {
-            Ok(grid) => {
-                let (every, _) = log_decimation(*step_s, s.output.log_rate_hz);
-                run_fixed_step(
-                    &case.dynamics,
-                    &grid,
-                    &case.initial_state,
-                    every,
-                    &mut observe,
-                )
-            }
-            Err(e) => {
-                return CaseEnd {
-                    final_time_s: 0.0,
-                    reason: StopReason::Failed(e.to_string()),
-                };
-            }
+    let flight = Flight {
+        simulation: &s.simulation,
+        log_rate_hz: s.output.log_rate_hz,
+        stop: &s.stop,
+    };
+    match fly_dynamics(
+        &case.dynamics,
+        &case.initial_state,
+        &flight,
+        interrupt,
+        sample,
+        &mut |_| {},
+    ) {
+        Ok(end) => CaseEnd {
+            final_time_s: end.final_time_s,
+            reason: end.reason,
         },
-        Integrator::Adaptive(settings) => run_adaptive(
-            &case.dynamics,
-            0.0,
-            duration,
-            &case.initial_state,
-            settings,
-            1.0 / s.output.log_rate_hz,
-            &mut observe,
-        ),
-    };
-    let (final_time_s, reason) = match result {
-        Ok(outcome) => (
-            outcome.final_time_s,
-            outcome.stopped_by.unwrap_or(StopReason::Completed),
-        ),
-        Err(f) => (f.time_s, StopReason::Failed(f.error.to_string())),
-    };
-    let reason = match failure {
-        Some(e) => StopReason::Failed(e),
-        None => reason,
-    };
-    CaseEnd {
-        final_time_s,
-        reason,
+        Err(RunError::Sink { time_s, message }) => CaseEnd {
+            final_time_s: time_s,
+            reason: StopReason::Failed(message),
+        },
+        Err(e) => CaseEnd {
+            final_time_s: 0.0,
+            reason: StopReason::Failed(e.to_string()),
+        },
     }
 }
 

@@ -23,9 +23,10 @@ use crate::error::{
 };
 use crate::feedback_file::{BlockRaw, Targets, validate_feedback};
 use crate::input_kinds::{KindKeys, Target, add_component, validate_kind};
-use crate::scenario::{Feedback, OutputSettings, Simulation};
+use crate::scenario::{Feedback, OutputSettings, Simulation, Stop};
 use crate::scenario_file::{
-    OutputRaw, SCENARIO_SCHEMA_VERSION, SimulationRaw, validate_output, validate_simulation,
+    OutputRaw, SCENARIO_SCHEMA_VERSION, SignalsOf, SimulationRaw, StopRaw, validate_output,
+    validate_simulation, validate_stop,
 };
 use crate::signals::Signal;
 use crate::units::{FOOT_M, KNOT_MPS, RAD_PER_DEG};
@@ -167,6 +168,8 @@ pub struct DavemlScenario {
     pub initial: CaseInitial,
     pub wind: WindField,
     pub simulation: Simulation,
+    /// `[stop]`: ground contact and limits on the signals every vehicle has.
+    pub stop: Stop,
     pub output: OutputSettings,
     pub check: CheckSpec,
     /// `[[feedback]]` blocks; block channel c drives `feedback_variables[c]`.
@@ -290,6 +293,7 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
             );
         }
     }
+    let stop = validate_stop(&top, &raw.stop, SignalsOf::Daveml)?;
     let output = validate_output(&top, &raw.output, dir, &simulation)?;
     let check = validate_check(&top, &raw.check, dir)?;
     Ok(DavemlScenario {
@@ -306,6 +310,7 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
         initial,
         wind,
         simulation,
+        stop,
         output,
         check,
         feedback,
@@ -326,6 +331,7 @@ struct Raw {
     trim: Option<Spanned<TrimRaw>>,
     wind: Option<Spanned<WindRaw>>,
     simulation: Spanned<SimulationRaw>,
+    stop: Option<Spanned<StopRaw>>,
     output: Option<Spanned<OutputRaw>>,
     check: Option<Spanned<CheckRaw>>,
     feedback: Option<Vec<Spanned<BlockRaw>>>,

@@ -21,6 +21,7 @@ pub mod check_case;
 pub mod compare;
 pub mod daveml_scenario;
 pub mod daveml_trim;
+pub mod driver;
 pub mod error;
 pub mod feedback_file;
 pub mod field_path;

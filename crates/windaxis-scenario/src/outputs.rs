@@ -5,6 +5,7 @@ use windaxis_aero::aircraft::AircraftDetail;
 use windaxis_aero::data::{ForceAxes, coefficient_name};
 use windaxis_core::feedback::ControlledDetail;
 use windaxis_core::record::Record;
+use windaxis_daveml::vehicle::DavemlDetail;
 
 /// The record a vehicle run produces (the aircraft's detail and the feedback law's output).
 pub type VehicleRecord = Record<ControlledDetail<AircraftDetail>>;
@@ -219,11 +220,39 @@ impl Output {
             .join(", ")
     }
 
+    /// The names of the signals every vehicle's record has, for error messages.
+    pub fn flight_names() -> String {
+        Output::all()
+            .into_iter()
+            .filter(|o| !o.needs_aircraft())
+            .map(|o| o.name(ForceAxes::Body))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// Whether the signal is a property of an aircraft file's vehicle (its controls, thrust,
+    /// coefficient build-up and feedback blocks) rather than of the rigid body, the air and the
+    /// wind, which every vehicle's record has ([`Output::flight_value`]).
+    pub fn needs_aircraft(self) -> bool {
+        matches!(
+            self,
+            Output::Elevator
+                | Output::Aileron
+                | Output::Rudder
+                | Output::Flap
+                | Output::Throttle
+                | Output::Thrust
+                | Output::Feedback(_)
+                | Output::Coefficient(..)
+        )
+    }
+
+    /// The signal's value in the record of any vehicle; `None` for the signals only an
+    /// aircraft file's vehicle has ([`Output::needs_aircraft`]).
     #[inline]
-    pub fn value(self, r: &VehicleRecord) -> f64 {
+    pub fn flight_value<D>(self, r: &Record<D>) -> Option<f64> {
         let deg = f64::to_degrees;
-        let c = &r.detail.controls;
-        match self {
+        Some(match self {
             Output::Time => r.time_s,
             Output::Airspeed => r.air.airspeed_mps,
             Output::Alpha => deg(r.air.alpha_rad),
@@ -256,17 +285,37 @@ impl Output {
             Output::East => r.navigation.position_ned_m.y,
             Output::Altitude => r.navigation.altitude_m,
             Output::LoadFactor => -r.load_factor_body.z,
+            Output::Wind(i) => r.wind.velocity_ned_mps[i],
+            Output::Gust(i) => r.wind.gust_velocity_ned_mps[i],
+            Output::GustRate(i) => {
+                deg(r.navigation.omega_body_wrt_earth_rps[i] - r.omega_air_body_rps[i])
+            }
+            Output::Elevator
+            | Output::Aileron
+            | Output::Rudder
+            | Output::Flap
+            | Output::Throttle
+            | Output::Thrust
+            | Output::Feedback(_)
+            | Output::Coefficient(..) => return None,
+        })
+    }
+
+    /// The signal's value in the record of an aircraft file's vehicle.
+    #[inline]
+    pub fn value(self, r: &VehicleRecord) -> f64 {
+        if let Some(v) = self.flight_value(r) {
+            return v;
+        }
+        let deg = f64::to_degrees;
+        let c = &r.detail.controls;
+        match self {
             Output::Elevator => deg(c.elevator_rad),
             Output::Aileron => deg(c.aileron_rad),
             Output::Rudder => deg(c.rudder_rad),
             Output::Flap => deg(c.flap_rad),
             Output::Throttle => c.throttle,
             Output::Thrust => r.detail.thrust_n,
-            Output::Wind(i) => r.wind.velocity_ned_mps[i],
-            Output::Gust(i) => r.wind.gust_velocity_ned_mps[i],
-            Output::GustRate(i) => {
-                deg(r.navigation.omega_body_wrt_earth_rps[i] - r.omega_air_body_rps[i])
-            }
             Output::Feedback(i) => r.detail.controller.values[i],
             Output::Coefficient(i, part) => {
                 let b = &r.detail.coefficients;
@@ -277,7 +326,26 @@ impl Output {
                     CoefficientPart::Two => b.rate_2[i],
                 }
             }
+            _ => unreachable!("flight_value gives every other signal"),
         }
+    }
+}
+
+/// A record that gives the values of the signal catalogue ([`Output`]): what stop rules read.
+pub trait Signals {
+    /// The value of `o` in the catalogue's units; `None` where the vehicle has no such signal.
+    fn signal(&self, o: Output) -> Option<f64>;
+}
+
+impl Signals for VehicleRecord {
+    fn signal(&self, o: Output) -> Option<f64> {
+        Some(o.value(self))
+    }
+}
+
+impl Signals for Record<ControlledDetail<DavemlDetail>> {
+    fn signal(&self, o: Output) -> Option<f64> {
+        o.flight_value(self)
     }
 }
 

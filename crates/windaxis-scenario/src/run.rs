@@ -2,7 +2,6 @@
 //! initial condition (trim or explicit state), flies it with the scenario's integrator and feeds
 //! every logged record to the sinks. Nothing per step is kept.
 
-use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector3;
@@ -15,12 +14,12 @@ use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::attitude::quaternion_from_euler;
 use windaxis_core::earth::FlatEarth;
 use windaxis_core::feedback::{BlockDiagram, Controlled, FeedbackError};
-use windaxis_core::integrate::adaptive::run_adaptive;
-use windaxis_core::integrate::{FixedStep, run_fixed_step};
 use windaxis_core::state::{RigidBodyState, StateVector};
 use windaxis_core::vehicle::{AircraftDynamics, Environment, ScheduleFn};
 
-use crate::outputs::{Output, VehicleRecord};
+use crate::driver::{Flight, RunError, fly_dynamics};
+pub use crate::driver::{RunEnd, StopReason, log_decimation};
+use crate::outputs::VehicleRecord;
 use crate::scenario::{Feedback, Initial, Integrator, ModelSet, Override, Scenario};
 use crate::step_check::{Pole, StepVerdict, check_step, feedback_state_name, flown_system_poles};
 use crate::units::RAD_PER_DEG;
@@ -233,29 +232,6 @@ pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
         .collect()
 }
 
-/// How a run ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum StopReason {
-    Completed,
-    /// A stop condition of the scenario (ground contact, a signal limit), with a description.
-    Event(String),
-    /// Ctrl-C.
-    Interrupted,
-    /// The model failed (diverged out of its range, non-finite state…).
-    Failed(String),
-}
-
-impl std::fmt::Display for StopReason {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            StopReason::Completed => write!(f, "completed"),
-            StopReason::Event(e) => write!(f, "stopped: {e}"),
-            StopReason::Interrupted => write!(f, "interrupted"),
-            StopReason::Failed(e) => write!(f, "failed: {e}"),
-        }
-    }
-}
-
 /// What a run reports to its sinks.
 pub trait Sink {
     /// A logged record of run `run` (index into the prepared models).
@@ -266,48 +242,6 @@ pub trait Sink {
     }
 }
 
-/// The end of one model's run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunEnd {
-    pub final_time_s: f64,
-    pub reason: StopReason,
-    pub logged_samples: u64,
-}
-
-/// Log decimation of a fixed-step run: every k-th step, k = round(1 / (rate · h)) ≥ 1, and
-/// whether the rate had to be rounded.
-pub fn log_decimation(step_s: f64, log_rate_hz: f64) -> (u64, bool) {
-    let exact = 1.0 / (log_rate_hz * step_s);
-    let k = exact.round().max(1.0);
-    (k as u64, (k - exact).abs() > 1e-9 * exact)
-}
-
-fn check_stop(s: &Scenario, r: &VehicleRecord) -> Option<String> {
-    if s.stop.ground_contact && r.navigation.altitude_m <= 0.0 {
-        return Some(format!("ground contact at t = {:.3} s", r.time_s));
-    }
-    for l in &s.stop.limits {
-        let v = l.signal.value(r);
-        if l.min.is_some_and(|m| v < m) || l.max.is_some_and(|m| v > m) {
-            return Some(format!(
-                "{} = {v:.4} left [{}, {}] at t = {:.3} s",
-                l.name,
-                l.min.map_or("-∞".into(), |m| m.to_string()),
-                l.max.map_or("∞".into(), |m| m.to_string()),
-                r.time_s
-            ));
-        }
-    }
-    None
-}
-
-fn needs_euler(s: &Scenario) -> bool {
-    s.stop
-        .limits
-        .iter()
-        .any(|l| matches!(l.signal, Output::Roll | Output::Pitch | Output::Yaw))
-}
-
 /// Flies model `index` of `models`, feeding every logged record to `sink`.
 pub fn fly(
     s: &Scenario,
@@ -316,9 +250,9 @@ pub fn fly(
     sink: &mut dyn Sink,
     interrupt: &AtomicBool,
     progress: &mut dyn FnMut(f64),
-) -> Result<RunEnd, String> {
+) -> Result<RunEnd, RunError> {
     let m = &models[index];
-    let vehicle = controlled(&m.vehicle, &m.feedback.diagram).map_err(|e| e.to_string())?;
+    let vehicle = controlled(&m.vehicle, &m.feedback.diagram)?;
     by_state_count!(
         13 + vehicle.state_end(),
         fly_n(s, m, vehicle, index, sink, interrupt, progress)
@@ -336,7 +270,7 @@ macro_rules! by_state_count {
     (@ $needed:expr, $f:ident $args:tt; $($n:literal),*) => {
         match $needed {
             $(k if k <= $n => $f::<$n> $args,)*
-            k => Err(format!("{k} states: at most 34 are supported")),
+            k => Err(RunError::TooManyStates(k)),
         }
     };
 }
@@ -366,7 +300,7 @@ fn flown_dynamics<const N: usize>(
             breakpoints_s: s.inputs.breakpoints_s(),
         },
     );
-    dynamics.euler_every_evaluation = needs_euler(s);
+    dynamics.euler_every_evaluation = s.stop.needs_euler();
     let mut x0 = StateVector::<N>::zeros();
     x0.fixed_rows_mut::<13>(0).copy_from(&m.initial_state);
     for (k, v) in extra.into_iter().enumerate() {
@@ -377,8 +311,8 @@ fn flown_dynamics<const N: usize>(
 
 /// The poles of the flown system of `m` (aircraft, actuators and feedback law) at its initial
 /// state, named after the state that dominates each.
-fn flown_poles(s: &Scenario, m: &PreparedModel) -> Result<Vec<Pole>, String> {
-    let vehicle = controlled(&m.vehicle, &m.feedback.diagram).map_err(|e| e.to_string())?;
+fn flown_poles(s: &Scenario, m: &PreparedModel) -> Result<Vec<Pole>, RunError> {
+    let vehicle = controlled(&m.vehicle, &m.feedback.diagram)?;
     by_state_count!(13 + vehicle.state_end(), flown_poles_n(s, m, vehicle))
 }
 
@@ -386,7 +320,7 @@ fn flown_poles_n<const N: usize>(
     s: &Scenario,
     m: &PreparedModel,
     vehicle: FlownVehicle,
-) -> Result<Vec<Pole>, String> {
+) -> Result<Vec<Pole>, RunError> {
     let used = 13 + vehicle.state_end();
     let channels: Vec<&'static str> = m
         .vehicle
@@ -405,6 +339,7 @@ fn flown_poles_n<const N: usize>(
             None => feedback_state_name(&m.feedback, k - channels.len()),
         },
     )
+    .map_err(RunError::Linearisation)
 }
 
 fn fly_n<const N: usize>(
@@ -415,66 +350,27 @@ fn fly_n<const N: usize>(
     sink: &mut dyn Sink,
     interrupt: &AtomicBool,
     progress: &mut dyn FnMut(f64),
-) -> Result<RunEnd, String> {
+) -> Result<RunEnd, RunError> {
     let (dynamics, x0) = flown_dynamics::<N>(s, m, vehicle);
-    let duration = s.simulation.duration_s;
-    let mut sink_error: Option<String> = None;
-    let mut logged = 0u64;
-    let mut observe = |_i: u64, t: f64, _x: &StateVector<N>, r: &VehicleRecord, sampled: bool| {
-        if interrupt.load(Ordering::Relaxed) {
-            return ControlFlow::Break(StopReason::Interrupted);
-        }
-        let stop = check_stop(s, r);
-        if sampled || stop.is_some() {
-            if let Err(e) = sink.sample(index, r) {
-                sink_error = Some(e);
-                return ControlFlow::Break(StopReason::Failed("a sink failed".into()));
-            }
-            logged += 1;
-            progress(t / duration);
-        }
-        match stop {
-            Some(e) => ControlFlow::Break(StopReason::Event(e)),
-            None => ControlFlow::Continue(()),
-        }
+    let flight = Flight {
+        simulation: &s.simulation,
+        log_rate_hz: s.output.log_rate_hz,
+        stop: &s.stop,
     };
-    let result = match &s.simulation.integrator {
-        Integrator::Rk4 { step_s } => {
-            let grid = FixedStep::new(0.0, *step_s, duration).map_err(|e| e.to_string())?;
-            grid.check_breakpoints(&s.inputs.breakpoints_s())
-                .map_err(|e| e.to_string())?;
-            let (every, _) = log_decimation(*step_s, s.output.log_rate_hz);
-            run_fixed_step(&dynamics, &grid, &x0, every, &mut observe)
-        }
-        Integrator::Adaptive(settings) => run_adaptive(
-            &dynamics,
-            0.0,
-            duration,
-            &x0,
-            settings,
-            1.0 / s.output.log_rate_hz,
-            &mut observe,
-        ),
-    };
-    let (final_time_s, reason) = match result {
-        Ok(outcome) => (
-            outcome.final_time_s,
-            outcome.stopped_by.unwrap_or(StopReason::Completed),
-        ),
-        Err(failure) => (
-            failure.time_s,
-            StopReason::Failed(failure.error.to_string()),
-        ),
-    };
-    if let Some(e) = sink_error {
-        return Err(e);
-    }
-    sink.end(index, final_time_s, &reason)?;
-    Ok(RunEnd {
-        final_time_s,
-        reason,
-        logged_samples: logged,
-    })
+    let end = fly_dynamics(
+        &dynamics,
+        &x0,
+        &flight,
+        interrupt,
+        &mut |_t, _x, r| sink.sample(index, r),
+        progress,
+    )?;
+    sink.end(index, end.final_time_s, &end.reason)
+        .map_err(|message| RunError::Sink {
+            time_s: end.final_time_s,
+            message,
+        })?;
+    Ok(end)
 }
 
 /// What a model's thread sends to the merging thread.
@@ -507,7 +403,7 @@ pub fn fly_all(
     sink: &mut dyn Sink,
     interrupt: &AtomicBool,
     progress: &mut dyn FnMut(f64),
-) -> Result<Vec<RunEnd>, String> {
+) -> Result<Vec<RunEnd>, RunError> {
     let halt = AtomicBool::new(false);
     std::thread::scope(|scope| {
         let mut receivers = Vec::new();
@@ -522,7 +418,7 @@ pub fn fly_all(
         }
         let mut pending: Vec<Option<Message>> = (0..models.len()).map(|_| None).collect();
         let mut open = vec![true; models.len()];
-        let mut failure: Option<String> = None;
+        let mut failure: Option<RunError> = None;
         loop {
             if interrupt.load(Ordering::Relaxed) {
                 halt.store(true, Ordering::Relaxed);
@@ -548,15 +444,15 @@ pub fn fly_all(
             else {
                 break;
             };
-            let result = match pending[k].take().expect("chosen because present") {
+            let (time_s, result) = match pending[k].take().expect("chosen because present") {
                 Message::Sample(r) => {
                     progress(r.time_s / s.simulation.duration_s);
-                    sink.sample(k, &r)
+                    (r.time_s, sink.sample(k, &r))
                 }
-                Message::End(t, reason) => sink.end(k, t, &reason),
+                Message::End(t, reason) => (t, sink.end(k, t, &reason)),
             };
-            if let Err(e) = result {
-                failure.get_or_insert(e);
+            if let Err(message) = result {
+                failure.get_or_insert(RunError::Sink { time_s, message });
                 halt.store(true, Ordering::Relaxed);
                 // Drain so the model threads are never blocked on a full channel.
                 for (r, o) in receivers.iter().zip(open.iter_mut()) {
@@ -566,12 +462,9 @@ pub fn fly_all(
                 pending.iter_mut().for_each(|p| *p = None);
             }
         }
-        let ends: Result<Vec<RunEnd>, String> = handles
+        let ends: Result<Vec<RunEnd>, RunError> = handles
             .into_iter()
-            .map(|h| {
-                h.join()
-                    .map_err(|_| "a model thread panicked".to_string())?
-            })
+            .map(|h| h.join().map_err(|_| RunError::ThreadPanicked)?)
             .collect();
         match failure {
             Some(e) => Err(e),

@@ -195,7 +195,7 @@ struct ThrottleRaw {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct StopRaw {
+pub(crate) struct StopRaw {
     ground_contact: Option<bool>,
     limits: Option<Vec<Spanned<LimitRaw>>>,
 }
@@ -281,7 +281,7 @@ impl ScenarioRaw {
             &self.feedback,
             &mut crate::feedback_file::Targets::Channels(&control_limits),
         )?;
-        let stop = validate_stop(&top, &self.stop, force_axes)?;
+        let stop = validate_stop(&top, &self.stop, SignalsOf::Aircraft(force_axes))?;
         let output = validate_output(&top, &self.output, dir, &simulation)?;
         let analysis = validate_analysis(&top, &self.analysis, force_axes, &simulation)?;
 
@@ -1187,10 +1187,38 @@ fn signal(at: &At<'_>, key: &str, name: &Str, force_axes: ForceAxes) -> Result<O
     })
 }
 
-fn validate_stop(
+/// Whose signals a scenario names: an aircraft file's (with its force axes), or a DAVE-ML
+/// vehicle's, which has those of the rigid body, the air and the wind only.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum SignalsOf {
+    Aircraft(ForceAxes),
+    Daveml,
+}
+
+fn vehicle_signal(at: &At<'_>, key: &str, name: &Str, of: SignalsOf) -> Result<Output, FileError> {
+    match of {
+        SignalsOf::Aircraft(force_axes) => signal(at, key, name, force_axes),
+        SignalsOf::Daveml => Output::from_name(name.get_ref(), ForceAxes::Body)
+            .filter(|o| !o.needs_aircraft())
+            .ok_or_else(|| {
+                at.err(
+                    key,
+                    name.span(),
+                    format!(
+                        "unknown signal \"{}\" for a DAVE-ML vehicle; its signal names: {}",
+                        name.get_ref(),
+                        Output::flight_names()
+                    ),
+                )
+            }),
+    }
+}
+
+/// `[stop]`: ground contact (on unless `ground_contact = false`) and the signal limits.
+pub(crate) fn validate_stop(
     top: &At<'_>,
     raw: &Option<Spanned<StopRaw>>,
-    force_axes: ForceAxes,
+    of: SignalsOf,
 ) -> Result<Stop, FileError> {
     let Some(raw) = raw else {
         return Ok(Stop {
@@ -1204,7 +1232,7 @@ fn validate_stop(
     for (i, l) in r.limits.iter().flatten().enumerate() {
         let at = at.child(&format!("limits[{i}]"), l.span());
         let q = l.get_ref();
-        let output = signal(&at, "signal", &q.signal, force_axes)?;
+        let output = vehicle_signal(&at, "signal", &q.signal, of)?;
         let min = q.min.as_ref().map(|n| at.finite("min", n)).transpose()?;
         let max = q.max.as_ref().map(|n| at.finite("max", n)).transpose()?;
         match (min, max, &q.max) {

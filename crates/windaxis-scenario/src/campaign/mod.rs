@@ -499,9 +499,10 @@ impl Campaign {
                     &mut |_| {},
                 );
                 log.finish()?;
-                end?
+                end.map_err(|e| e.to_string())?
             }
-            None => fly(one, &prepared, 0, &mut sink, interrupt, &mut |_| {})?,
+            None => fly(one, &prepared, 0, &mut sink, interrupt, &mut |_| {})
+                .map_err(|e| e.to_string())?,
         };
         let mut values = sink.values();
         if !self.mode_metrics.is_empty() {
