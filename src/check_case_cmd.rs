@@ -126,7 +126,7 @@ fn write_table(table: &Table, path: &Path) -> Result<(), Failure> {
 }
 
 /// The case ready to fly, its step warning printed.
-fn prepared(s: &DavemlScenario) -> Result<PreparedCase, Failure> {
+pub(crate) fn prepared(s: &DavemlScenario) -> Result<PreparedCase, Failure> {
     let case = prepare_case(s).map_err(Failure::input)?;
     if let Some(w) = &case.step_warning {
         eprintln!("warning: {}: {w}", s.path.display());

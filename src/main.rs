@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 
 mod check_case_cmd;
+mod daveml_modes_cmd;
 mod interrupt;
 mod modes_cmd;
 mod modes_plot;
@@ -162,7 +163,8 @@ enum Command {
     )]
     Modes {
         /// An aircraft file, or a scenario (its aircraft, model overrides, wind
-        /// and trim condition, its turn and climb included).
+        /// and trim condition, its turn and climb included), or a DAVE-ML vehicle scenario
+        /// (the poles of the flown vehicle at its initial state).
         aircraft: PathBuf,
         /// True airspeed, m/s. Default: the aircraft file's [reference_condition] (the
         /// scenario's trim condition).
@@ -335,6 +337,8 @@ fn main() -> ExitCode {
                 Err(Failure::input(
                     "--json and --csv-dir describe one condition; with --sweep use --csv and --plot-dir",
                 ))
+            } else if scenario_cmd::is_daveml(&aircraft) {
+                daveml_modes_cmd::run(&aircraft, &condition, &sweeps, csv_dir.as_deref(), json)
             } else if sweeps.is_empty() {
                 modes_cmd::run(&aircraft, &condition, &model, json, csv_dir.as_deref())
             } else {

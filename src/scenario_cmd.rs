@@ -28,7 +28,8 @@ pub fn load(path: &Path) -> Result<Scenario, Failure> {
     windaxis_scenario::load_scenario(path).map_err(|e| Failure::input(e.to_string()))
 }
 
-fn is_daveml(path: &Path) -> bool {
+/// Whether `path` is a DAVE-ML vehicle scenario (it has `[vehicle]`).
+pub fn is_daveml(path: &Path) -> bool {
     windaxis_scenario::error::read_limited(path).is_ok_and(|t| is_daveml_scenario(&t))
 }
 
@@ -37,7 +38,7 @@ fn is_daveml(path: &Path) -> bool {
 pub fn reject_daveml(path: &Path) -> Result<(), Failure> {
     if is_daveml(path) {
         return Err(Failure::input(format!(
-            "{}: a DAVE-ML vehicle scenario (it has [vehicle]): `windaxis check-case`, `run` and `validate` take it; `compare`, `modes` and `sweep` need an aircraft scenario (docs/scenario-format.md)",
+            "{}: a DAVE-ML vehicle scenario (it has [vehicle]): `windaxis check-case`, `run`, `validate` and `modes` take it; `compare` and `sweep` need an aircraft scenario (docs/scenario-format.md)",
             path.display()
         )));
     }

@@ -337,3 +337,46 @@ fn navion_legacy_set_has_the_source_short_period() {
     let scale = corrected.linear.a.amax();
     assert!((corrected.linear.a - legacy.linear.a).amax() < 1e-9 * scale);
 }
+
+/// The poles of any `Dynamics` (`system_poles`: the Jacobian of all 13 rigid-body states with
+/// the attitude as a quaternion, what `windaxis modes` shows for a DAVE-ML vehicle) are the
+/// eigenvalues of the ten-state linearisation in Euler angles (`linearize`, the aircraft's
+/// `modes`): a change of state variables at an equilibrium is a similarity. Left out: the
+/// near-zero poles of the states one model carries and the other drops (north, east, the
+/// quaternion's norm) or that barely move (heading, altitude), |λ| < 0.005 rad/s.
+#[test]
+fn the_poles_of_the_full_dynamics_are_the_modes_of_the_linearisation() {
+    use windaxis_analysis::system_poles::system_poles;
+    use windaxis_core::state::StateVector;
+    use windaxis_core::vehicle::ConstantControls;
+    for file in [
+        "navion.toml",
+        "boeing747_cruise.toml",
+        "gtm_t2.toml",
+        "cessna172.toml",
+    ] {
+        let c = case(file, ModelSet::Corrected);
+        let dynamics = AircraftDynamics::new(
+            c.environment.clone(),
+            c.aircraft.clone(),
+            ConstantControls(c.trim.controls),
+        );
+        let x0: StateVector<13> = c.trim.state;
+        let v = x0.fixed_rows::<3>(3).norm();
+        let scales: Vec<f64> = (0..13).map(|i| if i < 6 { v } else { 1.0 }).collect();
+        let poles = system_poles(&dynamics, 0.0, &x0, &scales).unwrap();
+        for m in c.modes.iter().filter(|m| m.eigenvalue.norm() >= 0.005) {
+            let nearest = poles
+                .iter()
+                .map(|p| (p.lambda - m.eigenvalue).norm())
+                .fold(f64::INFINITY, f64::min);
+            // Both are central differences (steps 1e-6 relative); they agree to ~1e-10 of |λ|.
+            assert!(
+                nearest <= 1e-7 * m.eigenvalue.norm(),
+                "{file}: {:?} {} not among the full poles (nearest {nearest:e})",
+                m.kind,
+                m.eigenvalue
+            );
+        }
+    }
+}

@@ -5,6 +5,7 @@
 
 use std::sync::atomic::AtomicBool;
 
+use nalgebra::Complex;
 use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::attitude::quaternion_from_euler;
 use windaxis_core::dynamics::Dynamics;
@@ -34,7 +35,7 @@ use crate::nesc::Table;
 use crate::scenario::Integrator;
 use crate::signals::Signal;
 use crate::sinks::motion_sample;
-use crate::step_check::{StepVerdict, check_step, feedback_state_name, flown_system_poles};
+use crate::step_check::{Pole, StepVerdict, check_step, dominated_poles, feedback_state_name};
 use crate::units::{FOOT_M, KNOT_MPS, SLUG_KG};
 
 const POUND_FORCE_N: f64 = SLUG_KG * FOOT_M;
@@ -225,6 +226,36 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
     })
 }
 
+/// The poles λ (1/s) of the flown vehicle (rigid body, control law, feedback blocks) at `x0`,
+/// the eigenvalues of the Jacobian of everything the integrator carries, on the scenario's
+/// Earth model, each with the state that dominates it: what `windaxis modes` shows for a
+/// DAVE-ML vehicle and the step check judges.
+pub fn vehicle_poles(
+    s: &DavemlScenario,
+    dynamics: &CaseDynamics,
+    x0: &StateVector<CASE_STATES>,
+) -> Result<Vec<(Complex<f64>, String)>, String> {
+    let used = 13 + dynamics.load_model.state_end();
+    let lateral_deviation = |k: usize| k < EXTRA_STATES;
+    dominated_poles(
+        dynamics,
+        x0,
+        used,
+        |k| match k.checked_sub(EXTRA_STATES) {
+            None => "the lateral-deviation state".to_string(),
+            Some(k) => feedback_state_name(&s.feedback, k),
+        },
+        // The lateral deviation is a distance in ft, like a position.
+        |k, speed_mps| {
+            if lateral_deviation(k) {
+                speed_mps / FOOT_M
+            } else {
+                1.0
+            }
+        },
+    )
+}
+
 /// The fixed RK4 step checked against every pole of the flown vehicle (rigid body, control law,
 /// feedback blocks) at its initial state ([`crate::step_check`]): refused at
 /// `simulation.step_s` when unstable, a warning when coarse or when it cannot be linearised.
@@ -236,12 +267,14 @@ fn step_warning(
     let Integrator::Rk4 { step_s } = s.simulation.integrator else {
         return Ok(None);
     };
-    let used = 13 + dynamics.load_model.state_end();
-    let poles = flown_system_poles(dynamics, x0, used, "pole of the flown vehicle", |k| match k
-        .checked_sub(EXTRA_STATES)
-    {
-        None => "the lateral-deviation state".to_string(),
-        Some(k) => feedback_state_name(&s.feedback, k),
+    let poles = vehicle_poles(s, dynamics, x0).map(|poles| {
+        poles
+            .into_iter()
+            .map(|(lambda, state)| Pole {
+                name: format!("pole of the flown vehicle (mostly {state})"),
+                lambda,
+            })
+            .collect::<Vec<_>>()
     });
     // A vehicle that cannot be linearised at its start is said, not refused: it may still fly.
     let poles = match poles {

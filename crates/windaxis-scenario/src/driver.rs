@@ -123,6 +123,10 @@ pub struct Flight<'a> {
     pub stop: &'a Stop,
 }
 
+/// What receives each logged (t, state, record); an error ends the run ([`RunError::Sink`]).
+pub type SampleFn<'a, const N: usize, Detail> =
+    dyn FnMut(f64, &StateVector<N>, &Record<Detail>) -> Result<(), String> + 'a;
+
 /// Flies `dynamics` from `x0` over `flight`, calling `sample` with every logged (t, state,
 /// record) and with the record that triggers a stop event, and `progress` with the fraction of
 /// the span flown at each of them.
@@ -131,7 +135,7 @@ pub fn fly_dynamics<const N: usize, D, Detail>(
     x0: &StateVector<N>,
     flight: &Flight<'_>,
     interrupt: &AtomicBool,
-    sample: &mut dyn FnMut(f64, &StateVector<N>, &Record<Detail>) -> Result<(), String>,
+    sample: &mut SampleFn<'_, N, Detail>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunEnd, RunError>
 where

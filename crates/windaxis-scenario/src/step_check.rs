@@ -67,15 +67,17 @@ pub fn largest_stable_step(lambda: C64) -> f64 {
 }
 
 /// The poles of a whole flown system ([`system_poles`]) at its initial state, over its first
-/// `used` states, each named `what` and after the state that dominates it: the rigid body's by
-/// name, extra state k (after the rigid body) by `extra(k)`.
-pub fn flown_system_poles<const N: usize, D: Dynamics<N>>(
+/// `used` states, each with the name of the state that dominates it: the rigid body's by name,
+/// extra state k (after the rigid body) by `extra(k)`, judged with extra state k scaled by
+/// `extra_scale(k, speed)` (its size per second of flight at `speed`, m/s, for a position-like
+/// state; 1 for an angle or a rate).
+pub fn dominated_poles<const N: usize, D: Dynamics<N>>(
     d: &D,
     x0: &StateVector<N>,
     used: usize,
-    what: &str,
     extra: impl Fn(usize) -> String,
-) -> Result<Vec<Pole>, String> {
+    extra_scale: impl Fn(usize, f64) -> f64,
+) -> Result<Vec<(C64, String)>, String> {
     const RIGID: [&str; 13] = [
         "position x",
         "position y",
@@ -98,7 +100,8 @@ pub fn flown_system_poles<const N: usize, D: Dynamics<N>>(
         .map(|i| match i {
             0..=5 => speed,
             6..=9 => 0.5,
-            _ => 1.0,
+            10..=12 => 1.0,
+            k => extra_scale(k - 13, speed),
         })
         .collect();
     let poles = system_poles(d, 0.0, x0, &scales).map_err(|e| format!("the step check: {e}"))?;
@@ -108,10 +111,24 @@ pub fn flown_system_poles<const N: usize, D: Dynamics<N>>(
             let state = RIGID
                 .get(p.dominant_state)
                 .map_or_else(|| extra(p.dominant_state - RIGID.len()), |n| n.to_string());
-            Pole {
-                name: format!("{what} (mostly {state})"),
-                lambda: p.lambda,
-            }
+            (p.lambda, state)
+        })
+        .collect())
+}
+
+/// [`dominated_poles`], each pole named `what (mostly <state>)`.
+pub fn flown_system_poles<const N: usize, D: Dynamics<N>>(
+    d: &D,
+    x0: &StateVector<N>,
+    used: usize,
+    what: &str,
+    extra: impl Fn(usize) -> String,
+) -> Result<Vec<Pole>, String> {
+    Ok(dominated_poles(d, x0, used, extra, |_, _| 1.0)?
+        .into_iter()
+        .map(|(lambda, state)| Pole {
+            name: format!("{what} (mostly {state})"),
+            lambda,
         })
         .collect())
 }

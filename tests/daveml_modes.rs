@@ -1,0 +1,86 @@
+//! `windaxis modes` of a DAVE-ML vehicle: the poles of the NESC F-16 (case 11's trim over the
+//! rotating WGS-84 Earth) against the same F-16 trimmed at the same condition over a flat Earth
+//! with the same gravity. The round Earth adds, to first order, the rates 2Ω (Coriolis) and V/R
+//! (transport) to the linear model, and apparent accelerations (Coriolis 2ΩV, centripetal
+//! Ω²R ≤ 0.034 m/s²) that move the trim by the fraction ε = (2ΩV + Ω²R)/g of its load; the
+//! modes, functions of the trim, move by about ε·|λ|. So each aircraft mode (|λ| ≥ 0.005 rad/s;
+//! the near-zero position, heading and altitude poles differ in kind between the two Earths) is
+//! within 2Ω + V/R + ε·|λ| of the flat one. Ω = 7.292115e-5 rad/s, R = 6 378 137 m (WGS-84).
+
+mod common;
+
+use common::{nesc_dir, root, scratch, windaxis};
+use nalgebra::Complex;
+
+fn poles(scenario: &std::path::Path) -> Vec<Complex<f64>> {
+    let out = windaxis()
+        .current_dir(root())
+        .env("WINDAXIS_NESC_DIR", nesc_dir().unwrap())
+        .args(["modes", "--json"])
+        .arg(scenario)
+        .output()
+        .unwrap();
+    let json = common::json_stdout(&out);
+    assert_eq!(json["schema"], "windaxis.vehicle_poles.v1");
+    assert_eq!(json["trimmed"], true);
+    json["poles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| Complex::new(p["re"].as_f64().unwrap(), p["im"].as_f64().unwrap()))
+        .collect()
+}
+
+#[test]
+fn the_f16_modes_over_the_rotating_earth_are_the_flat_earth_ones_within_its_rates() {
+    let round = root().join("scenarios/nesc/atmos_11_trim_check_subsonic_f16.toml");
+    let text = std::fs::read_to_string(&round).unwrap();
+    // The local gravity of case 11's initial point (its CSV's localGravity_ft_s2 at t = 0).
+    let g = 9.8110777969142;
+    let flat = scratch("daveml_modes", "f16_flat.toml");
+    let flat_text = text.replace(
+        "[earth]\nmodel = \"wgs84\"\n",
+        &format!("[earth]\nmodel = \"flat\"\ngravity_mps2 = {g}\n"),
+    );
+    assert_ne!(flat_text, text);
+    std::fs::write(&flat, flat_text).unwrap();
+    let (round, flat) = (poles(&round), poles(&flat));
+    let omega = 7.292115e-5;
+    let radius = 6_378_137.0;
+    let v = 565.685424949238 * 0.3048;
+    let epsilon = (2.0 * omega * v + omega * omega * radius) / g;
+    let modes: Vec<&Complex<f64>> = flat.iter().filter(|l| l.norm() >= 0.005).collect();
+    // Short period, phugoid, Dutch roll (one of each pair), roll and spiral.
+    assert_eq!(modes.len(), 5, "{flat:?}");
+    for l in modes {
+        let nearest = round
+            .iter()
+            .map(|r| (r - l).norm())
+            .fold(f64::INFINITY, f64::min);
+        let bound = 2.0 * omega + v / radius + epsilon * l.norm();
+        assert!(
+            nearest <= bound,
+            "{l}: nearest round-Earth pole {nearest:e} > {bound:e}"
+        );
+    }
+}
+
+#[test]
+fn options_that_set_an_aircraft_condition_are_refused_for_a_daveml_vehicle() {
+    let out = windaxis()
+        .current_dir(root())
+        .args([
+            "modes",
+            "scenarios/nesc/atmos_11_trim_check_subsonic_f16.toml",
+            "--airspeed-mps",
+            "150",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--airspeed-mps is for aircraft files"),
+        "{err}"
+    );
+}
