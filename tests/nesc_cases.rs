@@ -397,7 +397,8 @@ fn validate_takes_daveml_scenarios_and_compare_refuses_them() {
         stdout.contains("alpha = pitch - flight path = 2.6389"),
         "{stdout}"
     );
-    for command in ["compare", "modes", "sweep"] {
+    // `modes` takes it (tests/daveml_modes.rs).
+    for command in ["compare", "sweep"] {
         let out = windaxis()
             .current_dir(root())
             .env("WINDAXIS_NESC_DIR", &dir)

@@ -1,6 +1,6 @@
-//! The run driver: builds each model of a scenario (conversion, overrides, actuators), sets up its
-//! initial condition (trim or explicit state), flies it with the scenario's integrator and feeds
-//! every logged record to the sinks. Nothing per step is kept.
+//! Aircraft-file runs: builds each model of a scenario (conversion, overrides, actuators), sets
+//! up its initial condition (trim or explicit state), and flies it with the run driver
+//! ([`crate::driver`]), feeding every logged record to the sinks. Nothing per step is kept.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
