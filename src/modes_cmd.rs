@@ -165,6 +165,7 @@ pub(crate) fn analyse_at(
         ));
     }
     approx.notes.extend(wind_note);
+    approx.notes.extend(vehicle.round_earth_note.clone());
     let closed_loop = vehicle.closed_loop(&trim)?;
     Ok(Analysis {
         name: choice.name(),

@@ -17,7 +17,9 @@ use windaxis_core::vehicle::{AircraftDynamics, ConstantControls, Environment};
 use windaxis_core::wind::WindField;
 use windaxis_scenario::AircraftSpec;
 use windaxis_scenario::feedback_file::FEEDBACK_SIGNAL_PREFIX;
-use windaxis_scenario::run::{controlled, initial_extra_states, model_data};
+use windaxis_scenario::run::{
+    controlled, initial_extra_states, local_flat_earth, model_data, round_earth_note,
+};
 use windaxis_scenario::scenario::{Feedback, Initial, Override, Scenario};
 use windaxis_scenario::scenario_file::DEFAULT_ACTUATOR_TIME_CONSTANT_S;
 
@@ -54,6 +56,8 @@ pub struct Vehicle {
     /// with a law, `modes` also linearises the closed loop.
     pub feedback: Feedback,
     pub actuator_time_constant_s: f64,
+    /// Over a scenario's round Earth: what the flat-Earth analysis leaves out, in words.
+    pub round_earth_note: Option<String>,
 }
 
 /// The closed-loop linearisation of a vehicle with a feedback law: the aircraft with its
@@ -83,7 +87,7 @@ fn build(
     aircraft_path: &Path,
     model: ModelSet,
     overrides: &[Override],
-    wind: WindField,
+    environment: Environment<FlatEarth, UsStandard1976>,
     reference_condition: Option<(f64, f64)>,
 ) -> Result<Vehicle, Failure> {
     let (data, description) = model_data(&spec.aero, model, overrides);
@@ -93,16 +97,13 @@ fn build(
         .map_err(|e| Failure::input(format!("{}: aero: {e}", aircraft_path.display())))?;
     Ok(Vehicle {
         aircraft,
-        environment: Environment {
-            earth: FlatEarth::default(),
-            atmosphere: UsStandard1976,
-            wind,
-        },
+        environment,
         model_set: model,
         model_description: description,
         reference_condition,
         feedback: Feedback::none(),
         actuator_time_constant_s: DEFAULT_ACTUATOR_TIME_CONSTANT_S,
+        round_earth_note: None,
     })
 }
 
@@ -131,9 +132,14 @@ pub fn vehicle_from_scenario(s: &Scenario, model: ModelSet) -> Result<Vehicle, F
         &s.aircraft_path,
         model,
         &overrides,
-        s.wind.clone(),
+        Environment {
+            earth: local_flat_earth(s),
+            atmosphere: UsStandard1976,
+            wind: s.wind.clone(),
+        },
         reference,
     )?;
+    v.round_earth_note = round_earth_note(s);
     v.aircraft.control_limits = s.control_limits;
     v.feedback = s.feedback.clone();
     v.actuator_time_constant_s = s.actuator_time_constant_s;
@@ -144,7 +150,12 @@ pub fn vehicle_from_scenario(s: &Scenario, model: ModelSet) -> Result<Vehicle, F
 pub fn load_vehicle(path: &Path, model: ModelSet) -> Result<Vehicle, Failure> {
     let spec = windaxis_scenario::load_aircraft(path).map_err(|e| Failure::input(e.to_string()))?;
     let reference = reference_of(&spec);
-    build(spec, path, model, &[], WindField::Calm, reference)
+    let calm = Environment {
+        earth: FlatEarth::default(),
+        atmosphere: UsStandard1976,
+        wind: WindField::Calm,
+    };
+    build(spec, path, model, &[], calm, reference)
 }
 
 impl Vehicle {

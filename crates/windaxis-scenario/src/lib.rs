@@ -22,6 +22,7 @@ pub mod compare;
 pub mod daveml_scenario;
 pub mod daveml_trim;
 pub mod driver;
+mod earth_file;
 pub mod error;
 pub mod feedback_file;
 pub mod field_path;

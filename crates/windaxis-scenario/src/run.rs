@@ -12,8 +12,11 @@ use windaxis_aero::model::{Controls, DerivativeModel};
 use windaxis_analysis::trim::{TrimError, TrimPoint, trim};
 use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::attitude::quaternion_from_euler;
-use windaxis_core::earth::FlatEarth;
+use windaxis_core::attitude::{body_to_reference, euler_from_matrix};
+use windaxis_core::earth::geodetic::Geodetic;
+use windaxis_core::earth::{Earth, EarthModel, FlatEarth, RatesRelativeTo};
 use windaxis_core::feedback::{BlockDiagram, Controlled, FeedbackError};
+use windaxis_core::gravity::Gravity;
 use windaxis_core::state::{RigidBodyState, StateVector};
 use windaxis_core::vehicle::{AircraftDynamics, Environment, ScheduleFn};
 
@@ -31,9 +34,16 @@ pub struct PreparedModel {
     /// How the model was obtained from the aircraft file, in words.
     pub description: String,
     pub vehicle: Actuated<DerivativeModel>,
+    /// The flat Earth the model is trimmed and linearised over ([`local_flat_earth`]), with the
+    /// scenario's atmosphere and wind.
     pub environment: Environment<FlatEarth, UsStandard1976>,
-    /// The initial rigid-body state and the initial (trim) controls.
+    /// The Earth model flown over (the scenario's `[earth]`).
+    pub earth: Earth,
+    /// The initial rigid-body state over `environment`'s flat Earth and the initial (trim)
+    /// controls.
     pub initial_state: StateVector<13>,
+    /// The same state on `earth` ([`place_on`]; equal to `initial_state` over the flat Earth).
+    pub flown_state: StateVector<13>,
     pub initial_controls: Controls,
     pub trim: Option<TrimPoint>,
     /// The scenario's feedback blocks (flown around `vehicle`, see [`controlled`]).
@@ -152,10 +162,100 @@ pub fn model_data(file: &AeroData, model: ModelSet, overrides: &[Override]) -> (
     (data, description)
 }
 
+/// The initial altitude of a scenario, m.
+fn initial_altitude_m(s: &Scenario) -> f64 {
+    match &s.initial {
+        Initial::Trim(target) => target.altitude_m,
+        Initial::State { altitude_m, .. } => *altitude_m,
+    }
+}
+
+/// The geodetic start of a run over a round Earth.
+fn start_point(s: &Scenario) -> Geodetic {
+    Geodetic {
+        latitude_rad: s.latitude_rad,
+        longitude_rad: s.longitude_rad,
+        altitude_m: initial_altitude_m(s),
+    }
+}
+
+/// The flat Earth a scenario's models are trimmed and linearised over: the scenario's own, or,
+/// over a round model, the local flat Earth at the start, with the effective gravity there
+/// (gravitation less the centripetal acceleration of the Earth-fixed point). The Coriolis
+/// acceleration of the flight (2ΩV) and the curvature are not in it (docs/scenario-format.md,
+/// `[earth]`).
+pub fn local_flat_earth(s: &Scenario) -> FlatEarth {
+    match &s.earth {
+        Earth::Flat(flat) => *flat,
+        Earth::Round(round) => {
+            let r = round.ellipsoid.ecef_from_geodetic(&start_point(s));
+            let omega = round.earth_rate();
+            let effective = round.gravitation(&r) - omega.cross(&omega.cross(&r));
+            FlatEarth {
+                gravity: Gravity::Constant {
+                    acceleration_mps2: effective.norm(),
+                },
+            }
+        }
+    }
+}
+
+/// Over a round Earth, what an analysis over [`local_flat_earth`] leaves out, in words; `None`
+/// over the flat Earth.
+pub fn round_earth_note(s: &Scenario) -> Option<String> {
+    let Earth::Round(round) = &s.earth else {
+        return None;
+    };
+    let Gravity::Constant {
+        acceleration_mps2: g,
+    } = local_flat_earth(s).gravity
+    else {
+        return None;
+    };
+    let speed_mps = match &s.initial {
+        Initial::Trim(target) => target.airspeed_mps,
+        Initial::State {
+            velocity_body_mps, ..
+        } => velocity_body_mps.norm(),
+    };
+    Some(format!(
+        "over the round Earth: trimmed and linearised over the local flat Earth at {:.4}°, {:.4}° with its effective gravity {g:.5} m/s²; the flight's Earth-rate and transport-rate terms (2Ω + V/R = {:.3e} rad/s) and the gravity gradient are left out of this analysis, not out of the run",
+        s.latitude_rad.to_degrees(),
+        s.longitude_rad.to_degrees(),
+        2.0 * round.rotation_rate_rps + speed_mps / round.ellipsoid.equatorial_radius_m,
+    ))
+}
+
+/// A state over the flat Earth of [`local_flat_earth`] placed on the scenario's Earth: the same
+/// velocity relative to the Earth in local NED, attitude relative to local NED and body rates
+/// relative to local NED (a steady flight stays steady), at the scenario's latitude and
+/// longitude and the state's altitude.
+pub fn place_on(s: &Scenario, flat: &StateVector<13>) -> StateVector<13> {
+    let Earth::Round(round) = &s.earth else {
+        return *flat;
+    };
+    let rigid = RigidBodyState::from_vector(flat);
+    let ned_from_body = body_to_reference(&rigid.attitude);
+    let point = Geodetic {
+        altitude_m: -rigid.position_m.z,
+        ..start_point(s)
+    };
+    round
+        .initial_state(
+            0.0,
+            &point,
+            &(ned_from_body * rigid.velocity_mps),
+            &euler_from_matrix(&ned_from_body),
+            &rigid.angular_rate_rps,
+            RatesRelativeTo::Ned,
+        )
+        .to_vector()
+}
+
 /// Builds and initialises every model of the scenario.
 pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
     let environment = Environment {
-        earth: FlatEarth::default(),
+        earth: local_flat_earth(s),
         atmosphere: UsStandard1976,
         wind: s.wind.clone(),
     };
@@ -198,7 +298,9 @@ pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
                 description,
                 vehicle,
                 environment: environment.clone(),
+                earth: s.earth,
                 initial_state,
+                flown_state: place_on(s, &initial_state),
                 initial_controls,
                 trim: trim_point,
                 feedback: s.feedback.clone(),
@@ -253,10 +355,44 @@ pub fn fly(
 ) -> Result<RunEnd, RunError> {
     let m = &models[index];
     let vehicle = controlled(&m.vehicle, &m.feedback.diagram)?;
-    by_state_count!(
-        13 + vehicle.state_end(),
-        fly_n(s, m, vehicle, index, sink, interrupt, progress)
-    )
+    let states = 13 + vehicle.state_end();
+    match &m.earth {
+        Earth::Flat(_) => by_state_count!(
+            states,
+            fly_n(
+                s,
+                m,
+                m.environment.clone(),
+                &m.flown_state,
+                vehicle,
+                index,
+                sink,
+                interrupt,
+                progress
+            )
+        ),
+        Earth::Round(round) => {
+            let environment = Environment {
+                earth: round.with_local_origin(&start_point(s)),
+                atmosphere: m.environment.atmosphere,
+                wind: m.environment.wind.clone(),
+            };
+            by_state_count!(
+                states,
+                fly_n(
+                    s,
+                    m,
+                    environment,
+                    &m.flown_state,
+                    vehicle,
+                    index,
+                    sink,
+                    interrupt,
+                    progress
+                )
+            )
+        }
+    }
 }
 
 /// Calls `f::<N>(args)` with the smallest instantiated state count N ≥ `needed`, the states of
@@ -276,24 +412,26 @@ macro_rules! by_state_count {
 }
 use by_state_count;
 
-/// What [`fly`] integrates: the flown vehicle on the flat Earth, inputs from a schedule `F`.
-type FlownDynamics<F> = AircraftDynamics<FlatEarth, UsStandard1976, FlownVehicle, ScheduleFn<F>>;
+/// What [`fly`] integrates: the flown vehicle over Earth `E`, inputs from a schedule `F`.
+type FlownDynamics<E, F> = AircraftDynamics<E, UsStandard1976, FlownVehicle, ScheduleFn<F>>;
 
-/// The dynamics [`fly`] integrates for `m` with `vehicle` (its law in the loop), and the
-/// initial state.
-fn flown_dynamics<const N: usize>(
+/// The dynamics [`fly`] integrates for `m` with `vehicle` (its law in the loop) in
+/// `environment`, and the initial state (`rigid`, then the vehicle's own states).
+fn flown_dynamics<const N: usize, E: EarthModel>(
     s: &Scenario,
     m: &PreparedModel,
+    environment: Environment<E, UsStandard1976>,
+    rigid: &StateVector<13>,
     vehicle: FlownVehicle,
 ) -> (
-    FlownDynamics<impl Fn(f64) -> Controls + Send + Sync + use<N>>,
+    FlownDynamics<E, impl Fn(f64) -> Controls + Send + Sync + use<N, E>>,
     StateVector<N>,
 ) {
     let base = m.initial_controls;
     let inputs = s.inputs.clone();
     let extra = initial_extra_states(&vehicle, &base);
     let mut dynamics = AircraftDynamics::new(
-        m.environment.clone(),
+        environment,
         vehicle,
         ScheduleFn {
             function: move |t: f64| inputs.at(&base, t),
@@ -302,7 +440,7 @@ fn flown_dynamics<const N: usize>(
     );
     dynamics.euler_every_evaluation = s.stop.needs_euler();
     let mut x0 = StateVector::<N>::zeros();
-    x0.fixed_rows_mut::<13>(0).copy_from(&m.initial_state);
+    x0.fixed_rows_mut::<13>(0).copy_from(rigid);
     for (k, v) in extra.into_iter().enumerate() {
         x0[13 + k] = v;
     }
@@ -328,7 +466,8 @@ fn flown_poles_n<const N: usize>(
         .iter()
         .map(|c| c.channel.name())
         .collect();
-    let (dynamics, x0) = flown_dynamics::<N>(s, m, vehicle);
+    let (dynamics, x0) =
+        flown_dynamics::<N, _>(s, m, m.environment.clone(), &m.initial_state, vehicle);
     flown_system_poles(
         &dynamics,
         &x0,
@@ -342,16 +481,19 @@ fn flown_poles_n<const N: usize>(
     .map_err(RunError::Linearisation)
 }
 
+#[allow(clippy::too_many_arguments)] // the flight, where it flies, and where its records go
 fn fly_n<const N: usize>(
     s: &Scenario,
     m: &PreparedModel,
+    environment: Environment<impl EarthModel, UsStandard1976>,
+    rigid: &StateVector<13>,
     vehicle: FlownVehicle,
     index: usize,
     sink: &mut dyn Sink,
     interrupt: &AtomicBool,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunEnd, RunError> {
-    let (dynamics, x0) = flown_dynamics::<N>(s, m, vehicle);
+    let (dynamics, x0) = flown_dynamics::<N, _>(s, m, environment, rigid, vehicle);
     let flight = Flight {
         simulation: &s.simulation,
         log_rate_hz: s.output.log_rate_hz,

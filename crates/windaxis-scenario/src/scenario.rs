@@ -9,6 +9,7 @@ use windaxis_aero::data::Variable;
 use windaxis_aero::model::Controls;
 use windaxis_analysis::trim::TrimTarget;
 use windaxis_core::attitude::EulerAngles;
+use windaxis_core::earth::Earth;
 use windaxis_core::integrate::adaptive::AdaptiveSettings;
 use windaxis_core::wind::WindField;
 
@@ -186,6 +187,11 @@ pub struct Scenario {
     pub aircraft: AircraftSpec,
     pub models: Vec<ModelRun>,
     pub initial: Initial,
+    /// `[earth]`: the Earth model flown over (default: flat, standard gravity).
+    pub earth: Earth,
+    /// `[initial] latitude_deg`/`longitude_deg` on the round models (0 on the flat Earth), rad.
+    pub latitude_rad: f64,
+    pub longitude_rad: f64,
     pub wind: WindField,
     pub simulation: Simulation,
     pub inputs: ChannelInputs,

@@ -17,11 +17,13 @@ use windaxis_aero::model::Controls;
 use windaxis_aero::model_set::SET_NAMES;
 use windaxis_analysis::trim::{TrimTarget, Turn};
 use windaxis_core::attitude::EulerAngles;
+use windaxis_core::earth::Earth;
 use windaxis_core::integrate::adaptive::{AdaptiveError, AdaptiveSettings};
 use windaxis_core::integrate::fixed::{FixedStep, GridError};
 use windaxis_core::wind::WindField;
 
 use crate::aircraft_file::{TERM_KEYS, force_axes_name, parse_aircraft};
+use crate::earth_file::{EarthRaw, validate_earth};
 use crate::error::{
     At, Context, FileError, Num, NumArray, Str, first_given, join, key_span, name_of, optional,
     rounded, span_of, spelling_list, suggestions,
@@ -82,6 +84,7 @@ struct ScenarioRaw {
     description: Option<String>,
     aircraft: Str,
     models: Option<Spanned<ModelsRaw>>,
+    earth: Option<Spanned<EarthRaw>>,
     initial: Spanned<InitialRaw>,
     wind: Option<Spanned<WindRaw>>,
     simulation: Spanned<SimulationRaw>,
@@ -133,6 +136,8 @@ struct InitialRaw {
     rudder_deg: Option<Num>,
     flap_deg: Option<Num>,
     throttle: Option<Num>,
+    latitude_deg: Option<Num>,
+    longitude_deg: Option<Num>,
 }
 
 #[derive(Deserialize)]
@@ -263,7 +268,9 @@ impl ScenarioRaw {
         let force_axes = aircraft.aero.force_axes;
 
         let models = validate_models(&top, &self.models, force_axes)?;
+        let earth = validate_earth(&top, &self.earth)?;
         let initial = validate_initial(&top, &self.initial)?;
+        let (latitude_rad, longitude_rad) = validate_position(&top, &self.initial, &earth)?;
         let (simulation, grid) = validate_simulation(&top, &self.simulation)?;
         let wind = match &self.wind {
             Some(w) => crate::wind_file::validate_wind(
@@ -295,6 +302,9 @@ impl ScenarioRaw {
             aircraft,
             models,
             initial,
+            earth,
+            latitude_rad,
+            longitude_rad,
             wind,
             simulation,
             inputs,
@@ -694,6 +704,46 @@ fn validate_initial(top: &At<'_>, raw: &Spanned<InitialRaw>) -> Result<Initial, 
         heading_rad,
         turn,
     }))
+}
+
+/// `[initial] latitude_deg`/`longitude_deg`: where a run over a round Earth starts (default 0,
+/// 0); refused over the flat Earth, whose map origin is `[output] reference_latitude_deg`.
+fn validate_position(
+    top: &At<'_>,
+    raw: &Spanned<InitialRaw>,
+    earth: &Earth,
+) -> Result<(f64, f64), FileError> {
+    let at = top.child("initial", raw.span());
+    let r = raw.get_ref();
+    if matches!(earth, Earth::Flat(_)) {
+        if let Some((key, span)) = first_given(&[
+            ("latitude_deg", span_of(&r.latitude_deg)),
+            ("longitude_deg", span_of(&r.longitude_deg)),
+        ]) {
+            return Err(at.err(
+                key,
+                span,
+                format!("`{key}` places the start on a round Earth ([earth] model = \"sphere\", \"rotating_sphere\" or \"wgs84\"); over the flat Earth the map's origin is [output] reference_latitude_deg/reference_longitude_deg"),
+            ));
+        }
+        return Ok((0.0, 0.0));
+    }
+    let angle = |key: &'static str, raw: &Option<Num>, limit_deg: f64| {
+        let deg = optional(&at, key, raw, 1.0, 0.0)?;
+        if deg.abs() > limit_deg {
+            let span = span_of(raw).unwrap_or(0..0);
+            return Err(at.err(
+                key,
+                span,
+                format!("within [−{limit_deg}°, {limit_deg}°], got {deg}"),
+            ));
+        }
+        Ok(deg * RAD_PER_DEG)
+    };
+    Ok((
+        angle("latitude_deg", &r.latitude_deg, 90.0)?,
+        angle("longitude_deg", &r.longitude_deg, 180.0)?,
+    ))
 }
 
 // --- [wind] -----------------------------------------------------------------------------------

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 use windaxis_aero::data::{ForceAxes, ModelKind, coefficient_name};
+use windaxis_core::earth::Earth;
 use windaxis_core::record::Record;
 use windaxis_core::wind::WindField;
 use windaxis_log::gust::GustSample;
@@ -22,23 +23,22 @@ use crate::scenario::{Initial, Integrator, Scenario};
 /// Mean Earth radius for placing the flat-Earth NED origin on the map, m.
 const MAP_EARTH_RADIUS_M: f64 = 6_371_008.8;
 
-/// The log sample of a record. Latitude and longitude put the NED position on a sphere around
-/// the scenario's reference point (small-offset approximation, for the map only).
-pub fn state_sample(
-    r: &VehicleRecord,
-    reference_latitude_deg: f64,
-    reference_longitude_deg: f64,
-) -> StateSample {
+/// The log sample of a record. Over the flat Earth, latitude and longitude put the NED
+/// position on a sphere around the scenario's map reference point (small-offset approximation,
+/// for the map only; `map_reference_deg`); over a round Earth (`None`) they are the record's.
+pub fn state_sample(r: &VehicleRecord, map_reference_deg: Option<(f64, f64)>) -> StateSample {
     let n = &r.navigation;
     let c = &r.detail.coefficients;
-    let lat0 = reference_latitude_deg.to_radians();
-    let mut sample = motion_sample(
-        r,
-        &n.position_ned_m,
-        reference_latitude_deg + (n.position_ned_m.x / MAP_EARTH_RADIUS_M).to_degrees(),
-        reference_longitude_deg
-            + (n.position_ned_m.y / (MAP_EARTH_RADIUS_M * lat0.cos())).to_degrees(),
-    );
+    let (latitude_deg, longitude_deg) = match map_reference_deg {
+        Some((lat0_deg, lon0_deg)) => (
+            lat0_deg + (n.position_ned_m.x / MAP_EARTH_RADIUS_M).to_degrees(),
+            lon0_deg
+                + (n.position_ned_m.y / (MAP_EARTH_RADIUS_M * lat0_deg.to_radians().cos()))
+                    .to_degrees(),
+        ),
+        None => (n.latitude_rad.to_degrees(), n.longitude_rad.to_degrees()),
+    };
+    let mut sample = motion_sample(r, &n.position_ned_m, latitude_deg, longitude_deg);
     for (i, s) in sample.coefficients.iter_mut().enumerate() {
         *s = CoefficientSample {
             total: c.total[i],
@@ -180,7 +180,8 @@ pub fn run_settings(s: &Scenario) -> BTreeMap<String, String> {
 pub struct McapSink {
     log: McapLog,
     runs: Vec<RunId>,
-    reference: (f64, f64),
+    /// The map's reference point over the flat Earth (`None`: the records' own position).
+    map_reference_deg: Option<(f64, f64)>,
     /// Scheduled events (input start and end), latest first; written when the runs reach their
     /// time so the `/events` channel stays in time order.
     scheduled: Vec<(f64, String)>,
@@ -272,10 +273,13 @@ impl McapSink {
         Ok(McapSink {
             log,
             runs,
-            reference: (
-                s.output.reference_latitude_deg,
-                s.output.reference_longitude_deg,
-            ),
+            map_reference_deg: match s.earth {
+                Earth::Flat(_) => Some((
+                    s.output.reference_latitude_deg,
+                    s.output.reference_longitude_deg,
+                )),
+                Earth::Round(_) => None,
+            },
             scheduled,
             gusts: matches!(s.wind, WindField::Layered(_)),
             feedback: s.feedback.names.clone(),
@@ -308,7 +312,7 @@ fn file_name(p: &Path) -> String {
 impl Sink for McapSink {
     fn sample(&mut self, run: usize, r: &VehicleRecord) -> Result<(), String> {
         self.flush_events(r.time_s)?;
-        let s = state_sample(r, self.reference.0, self.reference.1);
+        let s = state_sample(r, self.map_reference_deg);
         self.log
             .log_state(self.runs[run], &s)
             .map_err(|e| e.to_string())?;

@@ -21,7 +21,8 @@ use crate::state::RigidBodyState;
 pub struct Navigation {
     /// C_bn: NED components → body components (local-level attitude).
     pub body_from_ned: Matrix3<f64>,
-    /// Position relative to the flat-Earth origin, NED, m (round models: zero).
+    /// Position relative to the flat-Earth origin, NED, m (round models: from their
+    /// `local_origin` in its NED axes, zero without one).
     pub position_ned_m: Vector3<f64>,
     /// Height above the reference surface (flat: −z_ned; round: geodetic altitude), m.
     pub altitude_m: f64,

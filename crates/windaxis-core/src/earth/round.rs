@@ -40,6 +40,16 @@ pub struct RoundEarth {
     pub j2: f64,
     /// Earth rotation rate about the polar axis, rad/s (0: non-rotating).
     pub rotation_rate_rps: f64,
+    /// Where [`Navigation::position_ned_m`] is measured from: the ECEF displacement from this
+    /// point in its NED axes (what a viewer's local frame shows); `None`: left zero.
+    pub local_origin: Option<LocalFrame>,
+}
+
+/// A local NED frame at a point: ECEF → NED there, and the point's ECEF position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalFrame {
+    pub ned_from_ecef: Matrix3<f64>,
+    pub origin_ecef_m: Vector3<f64>,
 }
 
 impl RoundEarth {
@@ -52,6 +62,7 @@ impl RoundEarth {
         gravitational_parameter_m3ps2: WGS84_GM_M3PS2,
         j2: WGS84_J2,
         rotation_rate_rps: WGS84_ROTATION_RATE_RPS,
+        local_origin: None,
     };
 
     /// A sphere with inverse-square gravitation, turning at `rotation_rate_rps` (0 allowed).
@@ -68,6 +79,18 @@ impl RoundEarth {
             gravitational_parameter_m3ps2,
             j2: 0.0,
             rotation_rate_rps,
+            local_origin: None,
+        }
+    }
+
+    /// This Earth with [`Navigation::position_ned_m`] measured from `point` (its NED axes).
+    pub fn with_local_origin(self, point: &Geodetic) -> Self {
+        RoundEarth {
+            local_origin: Some(LocalFrame {
+                ned_from_ecef: ned_from_ecef(point.latitude_rad, point.longitude_rad),
+                origin_ecef_m: self.ellipsoid.ecef_from_geodetic(point),
+            }),
+            ..self
         }
     }
 
@@ -177,9 +200,8 @@ impl EarthModel for RoundEarth {
     fn navigation(&self, time_s: f64, rigid: &RigidBodyState) -> Navigation {
         let body_from_eci = body_to_reference(&rigid.attitude).transpose();
         let ecef_from_eci = self.ecef_from_eci(time_s);
-        let geo = self
-            .ellipsoid
-            .geodetic_from_ecef(&(ecef_from_eci * rigid.position_m));
+        let ecef_m = ecef_from_eci * rigid.position_m;
+        let geo = self.ellipsoid.geodetic_from_ecef(&ecef_m);
         let ned_from_eci = ned_from_ecef(geo.latitude_rad, geo.longitude_rad) * ecef_from_eci;
         let body_from_ned = body_from_eci * ned_from_eci.transpose();
         let earth_rate = self.earth_rate();
@@ -190,7 +212,9 @@ impl EarthModel for RoundEarth {
         let gravity = self.gravitation(&rigid.position_m);
         Navigation {
             body_from_ned,
-            position_ned_m: Vector3::zeros(),
+            position_ned_m: self.local_origin.map_or_else(Vector3::zeros, |o| {
+                o.ned_from_ecef * (ecef_m - o.origin_ecef_m)
+            }),
             altitude_m: geo.altitude_m,
             latitude_rad: geo.latitude_rad,
             longitude_rad: geo.longitude_rad,
