@@ -85,11 +85,10 @@ pub fn fly(
     let interrupt = crate::interrupt::interrupt_flag();
     let blocks = &s.feedback.names;
     let (table, end) = case_table(s, case, &interrupt, &mut |sample, record| {
-        log.log_state(run, sample).map_err(|e| e.to_string())?;
+        log.log_state(run, sample)?;
         if !blocks.is_empty() {
             let values = &record.detail.controller.values[..blocks.len()];
-            log.log_feedback(run, record.time_s, blocks, values)
-                .map_err(|e| e.to_string())?;
+            log.log_feedback(run, record.time_s, blocks, values)?;
         }
         Ok(())
     });

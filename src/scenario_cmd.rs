@@ -177,7 +177,7 @@ fn run_into_logs(
     let mut table = match csv {
         Some(p) => {
             create_parent(p)?;
-            Some(CsvSink::create(p, models).map_err(Failure::input)?)
+            Some(CsvSink::create(p, models).map_err(|e| Failure::input(e.to_string()))?)
         }
         None => None,
     };
@@ -192,9 +192,9 @@ fn run_into_logs(
         fly_models(s, models, &mut Fanout(sinks), &interrupt)
     };
     // Finish the files whatever happened, so nothing already logged is lost.
-    let written = log.finish().map_err(Failure::run)?;
+    let written = log.finish().map_err(|e| Failure::run(e.to_string()))?;
     if let Some(t) = table {
-        t.finish().map_err(Failure::run)?;
+        t.finish().map_err(|e| Failure::run(e.to_string()))?;
     }
     let ends = ends?;
     eprintln!("wrote {}", written.display());

@@ -28,7 +28,7 @@ use crate::daveml_scenario::{
     CaseInitial, DavemlScenario, GeodeticInitial, InitialVelocity, VariableRole,
 };
 use crate::daveml_trim::{TrimError, TrimResult, trim_case, trim_state};
-use crate::driver::{Flight, RunError, StopReason, fly_dynamics};
+use crate::driver::{Flight, RunError, SinkError, StopReason, fly_dynamics};
 use crate::error::FileError;
 use crate::feedback_file::FEEDBACK_SIGNAL_PREFIX;
 use crate::nesc::Table;
@@ -303,7 +303,7 @@ pub fn fly_case(
     s: &DavemlScenario,
     case: &PreparedCase,
     interrupt: &AtomicBool,
-    sample: &mut dyn FnMut(f64, &StateVector<CASE_STATES>, &CaseRecord) -> Result<(), String>,
+    sample: &mut dyn FnMut(f64, &StateVector<CASE_STATES>, &CaseRecord) -> Result<(), SinkError>,
 ) -> CaseEnd {
     let flight = Flight {
         simulation: &s.simulation,
@@ -322,9 +322,9 @@ pub fn fly_case(
             final_time_s: end.final_time_s,
             reason: end.reason,
         },
-        Err(RunError::Sink { time_s, message }) => CaseEnd {
+        Err(RunError::Sink { time_s, source }) => CaseEnd {
             final_time_s: time_s,
-            reason: StopReason::Failed(message),
+            reason: StopReason::Failed(source.to_string()),
         },
         Err(e) => CaseEnd {
             final_time_s: 0.0,
@@ -442,7 +442,7 @@ pub fn case_table(
     s: &DavemlScenario,
     case: &PreparedCase,
     interrupt: &AtomicBool,
-    log: &mut dyn FnMut(&StateSample, &CaseRecord) -> Result<(), String>,
+    log: &mut dyn FnMut(&StateSample, &CaseRecord) -> Result<(), SinkError>,
 ) -> (Table, CaseEnd) {
     let earth = s.earth;
     let vehicle = &case.dynamics.load_model.inner;

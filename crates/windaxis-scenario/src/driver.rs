@@ -48,15 +48,34 @@ pub struct RunEnd {
     pub logged_samples: u64,
 }
 
+/// Why a sink did not take a record (the run ends there: [`RunError::Sink`]).
+#[derive(Debug, thiserror::Error)]
+pub enum SinkError {
+    /// The MCAP log.
+    #[error(transparent)]
+    Log(#[from] windaxis_log::LogError),
+    /// A file the sink writes itself (the CSV table).
+    #[error("{}: {operation}: {source}", path.display())]
+    File {
+        path: std::path::PathBuf,
+        /// What was being done: "cannot create", "cannot write", "cannot rename it to …".
+        operation: String,
+        source: std::io::Error,
+    },
+    /// The thread that writes the merged records of several runs stopped.
+    #[error("the log writer stopped")]
+    WriterStopped,
+}
+
 /// Why a run could not be flown to an end it reports.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// The fixed-step grid, or an input breakpoint off it.
     #[error(transparent)]
     Grid(#[from] GridError),
     /// A sink (a log file, the CSV, a campaign's metrics) did not take a sample.
-    #[error("{message}")]
-    Sink { time_s: f64, message: String },
+    #[error("{source}")]
+    Sink { time_s: f64, source: SinkError },
     /// More states than the driver is instantiated for.
     #[error("{0} states: at most 34 are supported")]
     TooManyStates(usize),
@@ -125,7 +144,7 @@ pub struct Flight<'a> {
 
 /// What receives each logged (t, state, record); an error ends the run ([`RunError::Sink`]).
 pub type SampleFn<'a, const N: usize, Detail> =
-    dyn FnMut(f64, &StateVector<N>, &Record<Detail>) -> Result<(), String> + 'a;
+    dyn FnMut(f64, &StateVector<N>, &Record<Detail>) -> Result<(), SinkError> + 'a;
 
 /// Flies `dynamics` from `x0` over `flight`, calling `sample` with every logged (t, state,
 /// record) and with the record that triggers a stop event, and `progress` with the fraction of
@@ -143,7 +162,7 @@ where
     Record<Detail>: Signals,
 {
     let duration = flight.simulation.duration_s;
-    let mut sink_error: Option<(f64, String)> = None;
+    let mut sink_error: Option<(f64, SinkError)> = None;
     let mut logged = 0u64;
     let mut observe = |_i: u64, t: f64, x: &StateVector<N>, r: &Record<Detail>, sampled: bool| {
         if interrupt.load(Ordering::Relaxed) {
@@ -180,8 +199,8 @@ where
             &mut observe,
         ),
     };
-    if let Some((time_s, message)) = sink_error {
-        return Err(RunError::Sink { time_s, message });
+    if let Some((time_s, source)) = sink_error {
+        return Err(RunError::Sink { time_s, source });
     }
     let (final_time_s, reason) = match result {
         Ok(outcome) => (

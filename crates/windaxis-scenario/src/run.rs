@@ -21,7 +21,7 @@ use windaxis_core::state::{RigidBodyState, StateVector};
 use windaxis_core::vehicle::{AircraftDynamics, Environment, ScheduleFn};
 
 use crate::driver::{Flight, RunError, fly_dynamics};
-pub use crate::driver::{RunEnd, StopReason, log_decimation};
+pub use crate::driver::{RunEnd, SinkError, StopReason, log_decimation};
 use crate::outputs::VehicleRecord;
 use crate::scenario::{Feedback, Initial, Integrator, ModelSet, Override, Scenario};
 use crate::step_check::{Pole, StepVerdict, check_step, feedback_state_name, flown_system_poles};
@@ -337,9 +337,9 @@ pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
 /// What a run reports to its sinks.
 pub trait Sink {
     /// A logged record of run `run` (index into the prepared models).
-    fn sample(&mut self, run: usize, record: &VehicleRecord) -> Result<(), String>;
+    fn sample(&mut self, run: usize, record: &VehicleRecord) -> Result<(), SinkError>;
     /// The end of run `run`.
-    fn end(&mut self, _run: usize, _time_s: f64, _reason: &StopReason) -> Result<(), String> {
+    fn end(&mut self, _run: usize, _time_s: f64, _reason: &StopReason) -> Result<(), SinkError> {
         Ok(())
     }
 }
@@ -508,9 +508,9 @@ fn fly_n<const N: usize>(
         progress,
     )?;
     sink.end(index, end.final_time_s, &end.reason)
-        .map_err(|message| RunError::Sink {
+        .map_err(|source| RunError::Sink {
             time_s: end.final_time_s,
-            message,
+            source,
         })?;
     Ok(end)
 }
@@ -524,15 +524,15 @@ enum Message {
 struct ChannelSink(std::sync::mpsc::SyncSender<Message>);
 
 impl Sink for ChannelSink {
-    fn sample(&mut self, _run: usize, record: &VehicleRecord) -> Result<(), String> {
+    fn sample(&mut self, _run: usize, record: &VehicleRecord) -> Result<(), SinkError> {
         self.0
             .send(Message::Sample(Box::new(record.clone())))
-            .map_err(|_| "the log writer stopped".to_string())
+            .map_err(|_| SinkError::WriterStopped)
     }
-    fn end(&mut self, _run: usize, time_s: f64, reason: &StopReason) -> Result<(), String> {
+    fn end(&mut self, _run: usize, time_s: f64, reason: &StopReason) -> Result<(), SinkError> {
         self.0
             .send(Message::End(time_s, reason.clone()))
-            .map_err(|_| "the log writer stopped".to_string())
+            .map_err(|_| SinkError::WriterStopped)
     }
 }
 
@@ -593,8 +593,8 @@ pub fn fly_all(
                 }
                 Message::End(t, reason) => (t, sink.end(k, t, &reason)),
             };
-            if let Err(message) = result {
-                failure.get_or_insert(RunError::Sink { time_s, message });
+            if let Err(source) = result {
+                failure.get_or_insert(RunError::Sink { time_s, source });
                 halt.store(true, Ordering::Relaxed);
                 // Drain so the model threads are never blocked on a full channel.
                 for (r, o) in receivers.iter().zip(open.iter_mut()) {

@@ -17,7 +17,7 @@ use windaxis_log::{
 
 use crate::feedback_file::FEEDBACK_SIGNAL_PREFIX;
 use crate::outputs::{Output, VehicleRecord};
-use crate::run::{PreparedModel, Sink, StopReason, log_decimation};
+use crate::run::{PreparedModel, Sink, SinkError, StopReason, log_decimation};
 use crate::scenario::{Initial, Integrator, Scenario};
 
 /// Mean Earth radius for placing the flat-Earth NED origin on the map, m.
@@ -192,15 +192,18 @@ pub struct McapSink {
 }
 
 impl McapSink {
-    pub fn create(path: &Path, s: &Scenario, models: &[PreparedModel]) -> Result<McapSink, String> {
+    pub fn create(
+        path: &Path,
+        s: &Scenario,
+        models: &[PreparedModel],
+    ) -> Result<McapSink, SinkError> {
         let mut log = McapLog::create(
             path,
             LogSettings {
                 start_time_unix_ns: s.simulation.start_time_unix_ns,
                 scene_every: 10,
             },
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         let runs = models
             .iter()
             .map(|m| {
@@ -218,21 +221,18 @@ impl McapSink {
                 })
             })
             .collect();
-        let e = |e: windaxis_log::LogError| e.to_string();
-        log.attach(&file_name(&s.path), "application/toml", s.text.as_bytes())
-            .map_err(e)?;
+        log.attach(&file_name(&s.path), "application/toml", s.text.as_bytes())?;
         log.attach(
             &file_name(&s.aircraft_path),
             "application/toml",
             s.aircraft_text.as_bytes(),
-        )
-        .map_err(e)?;
-        log.metadata("windaxis.run", &run_settings(s)).map_err(e)?;
+        )?;
+        log.metadata("windaxis.run", &run_settings(s))?;
         let mut models_meta = BTreeMap::new();
         for m in models {
             models_meta.insert(m.choice.name().to_string(), m.description.clone());
         }
-        log.metadata("windaxis.models", &models_meta).map_err(e)?;
+        log.metadata("windaxis.models", &models_meta)?;
         for m in models {
             if let Some(p) = &m.trim {
                 let text = format!(
@@ -248,7 +248,7 @@ impl McapSink {
                     p.controls.throttle,
                     p.residuals.iter().fold(0.0f64, |a, r| a.max(r.abs()))
                 );
-                log.log_event(0.0, EventLevel::Info, &text).map_err(e)?;
+                log.log_event(0.0, EventLevel::Info, &text)?;
             }
         }
         let mut scheduled = Vec::new();
@@ -287,18 +287,16 @@ impl McapSink {
     }
 
     /// Writes the scheduled events up to `time_s`.
-    fn flush_events(&mut self, time_s: f64) -> Result<(), String> {
+    fn flush_events(&mut self, time_s: f64) -> Result<(), SinkError> {
         while self.scheduled.last().is_some_and(|(t, _)| *t <= time_s) {
             let (t, text) = self.scheduled.pop().expect("checked");
-            self.log
-                .log_event(t, EventLevel::Info, &text)
-                .map_err(|e| e.to_string())?;
+            self.log.log_event(t, EventLevel::Info, &text)?;
         }
         Ok(())
     }
 
-    pub fn finish(self) -> Result<PathBuf, String> {
-        self.log.finish().map_err(|e| e.to_string())
+    pub fn finish(self) -> Result<PathBuf, SinkError> {
+        self.log.finish().map_err(SinkError::from)
     }
 }
 
@@ -310,27 +308,22 @@ fn file_name(p: &Path) -> String {
 }
 
 impl Sink for McapSink {
-    fn sample(&mut self, run: usize, r: &VehicleRecord) -> Result<(), String> {
+    fn sample(&mut self, run: usize, r: &VehicleRecord) -> Result<(), SinkError> {
         self.flush_events(r.time_s)?;
         let s = state_sample(r, self.map_reference_deg);
-        self.log
-            .log_state(self.runs[run], &s)
-            .map_err(|e| e.to_string())?;
+        self.log.log_state(self.runs[run], &s)?;
         if self.gusts {
-            self.log
-                .log_gust(self.runs[run], &gust_sample(r))
-                .map_err(|e| e.to_string())?;
+            self.log.log_gust(self.runs[run], &gust_sample(r))?;
         }
         if !self.feedback.is_empty() {
             let values = &r.detail.controller.values[..self.feedback.len()];
             self.log
-                .log_feedback(self.runs[run], r.time_s, &self.feedback, values)
-                .map_err(|e| e.to_string())?;
+                .log_feedback(self.runs[run], r.time_s, &self.feedback, values)?;
         }
         Ok(())
     }
 
-    fn end(&mut self, run: usize, time_s: f64, reason: &StopReason) -> Result<(), String> {
+    fn end(&mut self, run: usize, time_s: f64, reason: &StopReason) -> Result<(), SinkError> {
         let level = match reason {
             StopReason::Completed => EventLevel::Info,
             StopReason::Event(_) | StopReason::Interrupted => EventLevel::Warning,
@@ -347,7 +340,7 @@ impl Sink for McapSink {
                 level,
                 &format!("{name}: {reason} at t = {time_s:.3} s"),
             )
-            .map_err(|e| e.to_string())
+            .map_err(SinkError::from)
     }
 }
 
@@ -362,7 +355,7 @@ pub struct CsvSink {
 }
 
 impl CsvSink {
-    pub fn create(path: &Path, models: &[PreparedModel]) -> Result<CsvSink, String> {
+    pub fn create(path: &Path, models: &[PreparedModel]) -> Result<CsvSink, SinkError> {
         let axes = models.first().map_or(ForceAxes::LiftDrag, force_axes);
         let mut columns = Output::all();
         let feedback: &[String] = models.first().map_or(&[], |m| &m.feedback.names);
@@ -380,7 +373,7 @@ impl CsvSink {
         } else {
             std::fs::File::create(&tmp)
         }
-        .map_err(|e| format!("{}: cannot create: {e}", tmp.display()))?;
+        .map_err(|e| file_error(&tmp, "cannot create", e))?;
         let mut out = BufWriter::new(file);
         let header: Vec<String> = std::iter::once("model".to_string())
             .chain(columns.iter().map(|c| match c {
@@ -388,8 +381,7 @@ impl CsvSink {
                 c => c.name(axes),
             }))
             .collect();
-        writeln!(out, "{}", header.join(","))
-            .map_err(|e| format!("{}: cannot write: {e}", tmp.display()))?;
+        writeln!(out, "{}", header.join(",")).map_err(|e| file_error(&tmp, "cannot write", e))?;
         Ok(CsvSink {
             out,
             tmp,
@@ -399,20 +391,20 @@ impl CsvSink {
         })
     }
 
-    pub fn finish(mut self) -> Result<PathBuf, String> {
+    pub fn finish(mut self) -> Result<PathBuf, SinkError> {
         if let Err(e) = self.out.flush() {
             // A half-written table helps no one (a full disk): the .tmp goes.
             if self.tmp != self.path {
                 let _ = std::fs::remove_file(&self.tmp);
             }
-            return Err(format!("{}: cannot write: {e}", self.tmp.display()));
+            return Err(file_error(&self.tmp, "cannot write", e));
         }
         if self.tmp != self.path {
             std::fs::rename(&self.tmp, &self.path).map_err(|e| {
-                format!(
-                    "{}: cannot rename it to {}: {e}",
-                    self.tmp.display(),
-                    self.path.display()
+                file_error(
+                    &self.tmp,
+                    &format!("cannot rename it to {}", self.path.display()),
+                    e,
                 )
             })?;
         }
@@ -420,9 +412,17 @@ impl CsvSink {
     }
 }
 
+fn file_error(path: &Path, operation: &str, source: std::io::Error) -> SinkError {
+    SinkError::File {
+        path: path.to_path_buf(),
+        operation: operation.to_string(),
+        source,
+    }
+}
+
 impl Sink for CsvSink {
-    fn sample(&mut self, run: usize, r: &VehicleRecord) -> Result<(), String> {
-        let error = |e: std::io::Error| format!("{}: cannot write: {e}", self.tmp.display());
+    fn sample(&mut self, run: usize, r: &VehicleRecord) -> Result<(), SinkError> {
+        let error = |e| file_error(&self.tmp, "cannot write", e);
         write!(self.out, "{}", self.names[run]).map_err(error)?;
         for c in &self.columns {
             write!(self.out, ",{}", c.value(r)).map_err(error)?;
@@ -449,7 +449,7 @@ impl Series {
 }
 
 impl Sink for Series {
-    fn sample(&mut self, run: usize, r: &VehicleRecord) -> Result<(), String> {
+    fn sample(&mut self, run: usize, r: &VehicleRecord) -> Result<(), SinkError> {
         self.runs[run].push((r.time_s, self.signals.iter().map(|s| s.value(r)).collect()));
         Ok(())
     }
@@ -471,13 +471,13 @@ fn gust_sample(r: &VehicleRecord) -> GustSample {
 pub struct Fanout<'a>(pub Vec<&'a mut dyn Sink>);
 
 impl Sink for Fanout<'_> {
-    fn sample(&mut self, run: usize, r: &VehicleRecord) -> Result<(), String> {
+    fn sample(&mut self, run: usize, r: &VehicleRecord) -> Result<(), SinkError> {
         for s in &mut self.0 {
             s.sample(run, r)?;
         }
         Ok(())
     }
-    fn end(&mut self, run: usize, time_s: f64, reason: &StopReason) -> Result<(), String> {
+    fn end(&mut self, run: usize, time_s: f64, reason: &StopReason) -> Result<(), SinkError> {
         for s in &mut self.0 {
             s.end(run, time_s, reason)?;
         }

@@ -10,7 +10,7 @@ use windaxis_aero::data::ForceAxes;
 use windaxis_core::earth::round::WGS84_ROTATION_RATE_RPS;
 use windaxis_core::gravity::Gravity;
 use windaxis_scenario::outputs::{Output, VehicleRecord};
-use windaxis_scenario::run::{Sink, fly, local_flat_earth, prepare};
+use windaxis_scenario::run::{Sink, SinkError, fly, local_flat_earth, prepare};
 use windaxis_scenario::{Scenario, parse_scenario};
 
 /// Every signal compared, by its user-facing name.
@@ -39,7 +39,7 @@ struct Collect {
 }
 
 impl Sink for Collect {
-    fn sample(&mut self, _run: usize, r: &VehicleRecord) -> Result<(), String> {
+    fn sample(&mut self, _run: usize, r: &VehicleRecord) -> Result<(), SinkError> {
         self.rows
             .push(self.signals.iter().map(|s| s.value(r)).collect());
         Ok(())

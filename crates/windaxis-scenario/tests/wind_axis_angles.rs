@@ -8,7 +8,7 @@ use std::sync::atomic::AtomicBool;
 
 use windaxis_aero::data::ForceAxes;
 use windaxis_scenario::outputs::{Output, VehicleRecord};
-use windaxis_scenario::run::{Sink, fly, prepare};
+use windaxis_scenario::run::{Sink, SinkError, fly, prepare};
 
 struct Collect {
     signals: Vec<Output>,
@@ -16,7 +16,7 @@ struct Collect {
 }
 
 impl Sink for Collect {
-    fn sample(&mut self, _run: usize, r: &VehicleRecord) -> Result<(), String> {
+    fn sample(&mut self, _run: usize, r: &VehicleRecord) -> Result<(), SinkError> {
         let mut row: Vec<f64> = self.signals.iter().map(|s| s.value(r)).collect();
         // What the MCAP `/<run>/state` message carries for the same record, in degrees.
         let m = windaxis_scenario::sinks::motion_sample(r, &nalgebra::Vector3::zeros(), 0.0, 0.0);

@@ -19,7 +19,7 @@ use windaxis_analysis::modes::modes;
 
 use crate::field_path::{self, FieldPath};
 use crate::outputs::{Output, VehicleRecord};
-use crate::run::{Sink, StopReason, fly, prepare};
+use crate::run::{Sink, SinkError, StopReason, fly, prepare};
 use crate::scenario::Scenario;
 use crate::sinks::{Fanout, McapSink};
 
@@ -498,7 +498,7 @@ impl Campaign {
                     interrupt,
                     &mut |_| {},
                 );
-                log.finish()?;
+                log.finish().map_err(|e| e.to_string())?;
                 end.map_err(|e| e.to_string())?
             }
             None => fly(one, &prepared, 0, &mut sink, interrupt, &mut |_| {})
@@ -648,7 +648,7 @@ impl<'a> MetricSink<'a> {
 }
 
 impl Sink for MetricSink<'_> {
-    fn sample(&mut self, _run: usize, r: &VehicleRecord) -> Result<(), String> {
+    fn sample(&mut self, _run: usize, r: &VehicleRecord) -> Result<(), SinkError> {
         for (m, a) in self.metrics.iter().zip(&mut self.acc) {
             let x = m.signal.value(r);
             if self.samples == 0 {
