@@ -1,35 +1,34 @@
 //! `windaxis modes`: trim, linearise, eigen-analysis, and the physics.md §5 approximations
-//! (JSON schema windaxis.modes.v1, documented in docs/modes.md).
+//! (JSON schema windaxis.modes.v1, documented in docs/modes.md); the analysis itself is
+//! windaxis_scenario::modes.
 
 use std::path::Path;
 
 use serde_json::{Value, json};
 use windaxis_analysis::approximations::{
     Approximations, MAGNITUDE_FACTOR, PAPER_KAPPA, PAPER_T_F, PAPER_T_R, PAPER_T_S, Residuals, Row,
-    approximations, compare, criteria_rows, residuals, within_paper_magnitude,
+    compare, criteria_rows, residuals, within_paper_magnitude,
 };
-use windaxis_analysis::linearize::{INPUT_NAMES, LinearModel, STATE_NAMES, linearize};
-use windaxis_analysis::modes::{CONTENT_NAMES, Mode, ModeKind, candidate, modes};
-use windaxis_analysis::trim::{TrimPoint, TrimTarget, Turn};
-use windaxis_core::wind::WindField;
-use windaxis_scenario::Scenario;
-use windaxis_scenario::scenario::Initial;
+use windaxis_analysis::linearize::{INPUT_NAMES, STATE_NAMES};
+use windaxis_analysis::modes::{CONTENT_NAMES, Mode, ModeKind, candidate};
+use windaxis_analysis::trim::{TrimTarget, Turn};
+pub use windaxis_scenario::modes::{
+    Analysis, AnalysisError, analyse_at, refuse_varying_wind, scenario_target,
+};
 
 use crate::Failure;
 use crate::vehicle::{
-    ClosedLoop, ModelSelection, ModelSet, Vehicle, is_scenario, load_vehicle, trim_json,
-    vehicle_from_scenario,
+    ModelSelection, ModelSet, is_scenario, load_vehicle, trim_json, vehicle_from_scenario,
 };
 
-pub(crate) struct Analysis {
-    pub name: &'static str,
-    pub vehicle: Vehicle,
-    pub trim: TrimPoint,
-    pub linear: LinearModel,
-    pub modes: Vec<Mode>,
-    pub approx: Approximations,
-    /// With a scenario's `[[feedback]]` law: the closed loop.
-    pub closed_loop: Option<ClosedLoop>,
+impl From<AnalysisError> for Failure {
+    fn from(e: AnalysisError) -> Self {
+        if e.is_bad_input() {
+            Failure::input(e.to_string())
+        } else {
+            Failure::run(e.to_string())
+        }
+    }
 }
 
 /// Command-line changes to the trim condition (None: keep the file's).
@@ -39,21 +38,6 @@ pub struct ConditionArgs {
     pub altitude_m: Option<f64>,
     pub bank_deg: Option<f64>,
     pub flight_path_deg: Option<f64>,
-}
-
-/// The trim target of a scenario: its `[initial]` trim target (turn and climb included), or
-/// straight, level flight at the aircraft's reference condition for an explicit initial state.
-pub(crate) fn scenario_target(s: &Scenario) -> Option<TrimTarget> {
-    match &s.initial {
-        Initial::Trim(t) => Some(*t),
-        Initial::State { .. } => s.aircraft.reference_condition.as_ref().map(|r| TrimTarget {
-            airspeed_mps: r.airspeed_mps,
-            altitude_m: r.altitude_m,
-            flight_path_rad: 0.0,
-            heading_rad: 0.0,
-            turn: Turn::Straight,
-        }),
-    }
 }
 
 fn analyse(path: &Path, choice: ModelSet, args: &ConditionArgs) -> Result<Analysis, Failure> {
@@ -103,79 +87,7 @@ fn analyse(path: &Path, choice: ModelSet, args: &ConditionArgs) -> Result<Analys
         target.flight_path_rad = g.to_radians();
     }
     refuse_varying_wind(&vehicle, Some(path))?;
-    analyse_at(vehicle, &target, choice)
-}
-
-/// Exit 2 for a wind that varies with altitude (see [`modes_wind`]).
-fn refuse_varying_wind(vehicle: &Vehicle, path: Option<&Path>) -> Result<(), Failure> {
-    if let WindField::Layered(l) = &vehicle.environment.wind
-        && l.altitude_table.is_some()
-    {
-        let file = path
-            .map(|p| format!("{}: ", p.display()))
-            .unwrap_or_default();
-        return Err(Failure::input(format!(
-            "{file}[wind.altitude_table]: the wind varies with altitude; `windaxis modes` linearises only in a uniform, steady wind (the wind-gradient terms −C_bn (∂w/∂h) ḣ and the sensed shear rotation are not included). Remove the altitude table (a steady [wind] is accepted) or analyse the aircraft file at the airspeed wanted."
-        )));
-    }
-    Ok(())
-}
-
-/// The wind `modes` linearises in: a uniform, steady wind as it is; gusts and turbulence
-/// dropped (they are disturbances, not part of the trim: the mean wind is kept, and a note
-/// says so); a wind that varies with altitude refused (exit 2): the linearisation and the
-/// approximations do not include the wind-gradient terms.
-fn modes_wind(vehicle: &mut Vehicle) -> Result<Option<String>, Failure> {
-    refuse_varying_wind(vehicle, None)?;
-    let WindField::Layered(l) = &vehicle.environment.wind else {
-        return Ok(None);
-    };
-    if l.gusts.is_empty() && l.turbulence.is_none() {
-        return Ok(None);
-    }
-    let steady = l.steady_ned_mps;
-    vehicle.environment.wind = WindField::Steady {
-        velocity_ned_mps: steady,
-    };
-    Ok(Some(format!(
-        "gusts and turbulence are disturbances, not part of the trim: linearised in the mean wind ({:.3}, {:.3}, {:.3}) m/s NED",
-        steady.x, steady.y, steady.z
-    )))
-}
-
-/// Trim `vehicle` for `target`, linearise there, identify the modes and form the approximations.
-pub(crate) fn analyse_at(
-    vehicle: Vehicle,
-    target: &TrimTarget,
-    choice: ModelSet,
-) -> Result<Analysis, Failure> {
-    let mut vehicle = vehicle;
-    let wind_note = modes_wind(&mut vehicle)?;
-    let trim = vehicle.trim(target)?;
-    let linear = linearize(&vehicle.aircraft, &vehicle.environment, &trim)
-        .map_err(|e| Failure::run(format!("linearisation: {e}")))?;
-    let modes = modes(&linear);
-    let mut approx = approximations(&vehicle.aircraft, &vehicle.environment, &trim)
-        .map_err(|e| Failure::run(format!("approximations: {e}")))?;
-    let wind = vehicle.environment.wind.steady_ned_mps();
-    if wind != nalgebra::Vector3::zeros() {
-        approx.notes.push(format!(
-            "uniform wind ({:.3}, {:.3}, {:.3}) m/s NED: linearised in air-relative u, v, w, at the true airspeed; the modes and approximations are those of calm air at this airspeed",
-            wind.x, wind.y, wind.z
-        ));
-    }
-    approx.notes.extend(wind_note);
-    approx.notes.extend(vehicle.round_earth_note.clone());
-    let closed_loop = vehicle.closed_loop(&trim)?;
-    Ok(Analysis {
-        name: choice.name(),
-        vehicle,
-        trim,
-        linear,
-        modes,
-        closed_loop,
-        approx,
-    })
+    Ok(analyse_at(vehicle, &target, choice)?)
 }
 
 /// Whether [`write_matrices`] may write a file of this name (`<model>_A.csv`, `<model>_B.csv`).

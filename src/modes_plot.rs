@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use windaxis_scenario::campaign::Sweep;
 
 use crate::Failure;
-use crate::modes_sweep::{Point, PointModel};
+use windaxis_scenario::modes_sweep::{Point, PointModel};
 
 /// Which value of a compared quantity a series shows.
 #[derive(Clone, Copy)]

@@ -9,8 +9,9 @@ use windaxis_scenario::campaign::{Campaign, Sweep};
 
 use crate::Failure;
 use crate::modes_cmd::ConditionArgs;
-use crate::modes_sweep::{base_scenario, compute, csv, print_table};
+use crate::modes_sweep::{base_scenario, csv, print_table};
 use crate::vehicle::ModelSelection;
+use windaxis_scenario::modes_sweep::compute;
 
 pub fn run(
     path: &Path,

@@ -27,6 +27,8 @@ pub mod error;
 pub mod feedback_file;
 pub mod field_path;
 mod input_kinds;
+pub mod modes;
+pub mod modes_sweep;
 pub mod nesc;
 pub mod outputs;
 pub use windaxis_core::rng;
@@ -37,6 +39,7 @@ pub mod signals;
 pub mod sinks;
 pub mod step_check;
 pub mod units;
+pub mod vehicle;
 mod wind_file;
 mod write;
 
