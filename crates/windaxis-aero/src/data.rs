@@ -84,6 +84,15 @@ pub enum Variable {
     BetaDot,
 }
 
+// `Variable::slot` is the declaration order: `ALL` must list every variable in that order.
+const _: () = {
+    let mut i = 0;
+    while i < Variable::ALL.len() {
+        assert!(Variable::ALL[i] as usize == i);
+        i += 1;
+    }
+};
+
 impl Variable {
     pub const ALL: [Variable; 22] = [
         Variable::One,
@@ -109,6 +118,12 @@ impl Variable {
         Variable::AlphaDot,
         Variable::BetaDot,
     ];
+
+    /// The variable's place in [`Variable::ALL`] (its declaration order): where a table of
+    /// every variable's value keeps it.
+    pub const fn slot(self) -> usize {
+        self as usize
+    }
 
     /// The file key stem (without unit suffix).
     pub fn stem(self) -> &'static str {

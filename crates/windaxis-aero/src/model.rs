@@ -187,10 +187,6 @@ pub struct ReferenceLengths {
 
 const VARIABLES: usize = Variable::ALL.len();
 
-fn slot(v: Variable) -> usize {
-    Variable::ALL.iter().position(|&x| x == v).unwrap_or(0)
-}
-
 /// The derivative model (corrected or legacy), compiled from [`AeroData`] into sparse lists of
 /// terms per part over a table of variable values computed once per evaluation.
 #[derive(Debug, Clone)]
@@ -204,10 +200,6 @@ pub struct DerivativeModel {
     rate_terms: [PartTerms; 2],
     dependence: RateDotDependence,
 }
-
-/// The slot of [`Variable::Lift2`] in [`Variable::ALL`].
-const LIFT2: usize = 10;
-const _: () = assert!(matches!(Variable::ALL[LIFT2], Variable::Lift2));
 
 impl DerivativeModel {
     pub fn new(data: AeroData, lengths: ReferenceLengths) -> Result<Self, DataError> {
@@ -224,7 +216,7 @@ impl DerivativeModel {
                 // Every corrected term and the legacy α̇/β̇ terms depend on α̇ or β̇.
                 any_rate_dot |= t.variable.is_rate()
                     && !matches!(t.variable, Variable::P | Variable::Q | Variable::R);
-                let v = slot(t.variable);
+                let v = t.variable.slot();
                 match (t.variable, t.variable.rate_group()) {
                     (Variable::Lift2, _) => lift2_terms.push(i, v, &t.derivative),
                     (_, None) => static_terms.push(i, v, &t.derivative),
@@ -281,31 +273,31 @@ impl DerivativeModel {
         };
         let plain = |v: f64| [v, 0.0, 0.0];
         let (alpha, beta) = (air.alpha_rad, air.beta_rad);
-        // Order of Variable::ALL.
-        [
-            plain(1.0),
-            plain(alpha),
-            plain(alpha * alpha),
-            plain(beta),
-            plain(beta * beta),
-            plain(c.elevator_rad),
-            plain(c.aileron_rad),
-            plain(c.rudder_rad),
-            plain(c.flap_rad),
-            plain(c.throttle),
-            plain(0.0), // Lift2: filled from the static lift
-            rate(0.0, 0.0, p1_beta * kb),
-            rate(0.0, kc, 0.0),
-            rate(0.0, 0.0, r1_beta * kb),
-            rate(p * kb, 0.0, -p1_beta * kb),
-            rate(q * kc, -kc, 0.0),
-            rate(r * kb, 0.0, -r1_beta * kb),
-            plain(p * kb),
-            plain(q * kc),
-            plain(r * kb),
-            rate(0.0, kc, 0.0),
-            rate(0.0, 0.0, kb),
-        ]
+        // Every variable by name, at its slot (`Variable::ALL`'s order).
+        let mut vars = [[0.0; 3]; VARIABLES];
+        vars[Variable::One.slot()] = plain(1.0);
+        vars[Variable::Alpha.slot()] = plain(alpha);
+        vars[Variable::Alpha2.slot()] = plain(alpha * alpha);
+        vars[Variable::Beta.slot()] = plain(beta);
+        vars[Variable::Beta2.slot()] = plain(beta * beta);
+        vars[Variable::Elevator.slot()] = plain(c.elevator_rad);
+        vars[Variable::Aileron.slot()] = plain(c.aileron_rad);
+        vars[Variable::Rudder.slot()] = plain(c.rudder_rad);
+        vars[Variable::Flap.slot()] = plain(c.flap_rad);
+        vars[Variable::Throttle.slot()] = plain(c.throttle);
+        vars[Variable::Lift2.slot()] = plain(0.0); // filled from the static lift
+        vars[Variable::P1.slot()] = rate(0.0, 0.0, p1_beta * kb);
+        vars[Variable::Q1.slot()] = rate(0.0, kc, 0.0);
+        vars[Variable::R1.slot()] = rate(0.0, 0.0, r1_beta * kb);
+        vars[Variable::P2.slot()] = rate(p * kb, 0.0, -p1_beta * kb);
+        vars[Variable::Q2.slot()] = rate(q * kc, -kc, 0.0);
+        vars[Variable::R2.slot()] = rate(r * kb, 0.0, -r1_beta * kb);
+        vars[Variable::P.slot()] = plain(p * kb);
+        vars[Variable::Q.slot()] = plain(q * kc);
+        vars[Variable::R.slot()] = plain(r * kb);
+        vars[Variable::AlphaDot.slot()] = rate(0.0, kc, 0.0);
+        vars[Variable::BetaDot.slot()] = rate(0.0, 0.0, kb);
+        vars
     }
 }
 
@@ -340,7 +332,7 @@ impl AeroModel for DerivativeModel {
             .accumulate(&vars, alpha, &mut out.static_part, None);
         // C_D's lift2 term multiplies the square of the static lift.
         let lift = out.static_part[NORMAL];
-        vars[LIFT2][0] = lift * lift;
+        vars[Variable::Lift2.slot()][0] = lift * lift;
         self.lift2_terms
             .accumulate(&vars, alpha, &mut out.static_part, None);
         self.rate_terms[0].accumulate(
