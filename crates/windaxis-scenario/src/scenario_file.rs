@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use toml::Spanned;
+use windaxis_aero::actuator::Channel;
 use windaxis_aero::aircraft::{ChannelLimits, ControlLimits};
 use windaxis_aero::data::{AXIAL, ForceAxes, ModelKind, Variable, coefficient_name};
 use windaxis_aero::model::Controls;
@@ -975,23 +976,6 @@ fn days_from_civil(year: i64, month: i64, day: i64) -> i64 {
 
 // --- [[inputs]] -------------------------------------------------------------------------------
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Channel {
-    Elevator,
-    Aileron,
-    Rudder,
-    Flap,
-    Throttle,
-}
-
-const CHANNELS: [(Channel, &str); 5] = [
-    (Channel::Elevator, "elevator"),
-    (Channel::Aileron, "aileron"),
-    (Channel::Rudder, "rudder"),
-    (Channel::Flap, "flap"),
-    (Channel::Throttle, "throttle"),
-];
-
 impl InputRaw {
     fn kind_keys(&self) -> KindKeys<'_> {
         KindKeys {
@@ -1039,7 +1023,7 @@ fn validate_inputs(
 fn channel_target(channel: Channel) -> Target<'static> {
     Target {
         key: "channel",
-        name: channel_name(channel),
+        name: channel.name(),
         amplitude_key: amplitude_key(channel),
     }
 }
@@ -1049,9 +1033,10 @@ fn validate_input(
     r: &InputRaw,
     grid: Option<&FixedStep>,
 ) -> Result<(Channel, Component), FileError> {
-    let channel_names: Vec<String> = CHANNELS.iter().map(|(_, n)| format!("\"{n}\"")).collect();
+    let channels = Channel::ALL.map(|c| (c, c.name()));
+    let channel_names: Vec<String> = channels.iter().map(|(_, n)| format!("\"{n}\"")).collect();
     let channel = match &r.channel {
-        Some(c) => name_of(&CHANNELS, c, at, "channel")?,
+        Some(c) => name_of(&channels, c, at, "channel")?,
         None => {
             return Err(at.missing("channel", &[]).with_reason(format!(
                 "missing field `channel` (one of {})",
@@ -1070,10 +1055,6 @@ fn validate_input(
     Ok((channel, component))
 }
 
-fn channel_name(channel: Channel) -> &'static str {
-    CHANNELS.iter().find(|c| c.0 == channel).map_or("", |c| c.1)
-}
-
 fn amplitude_key(channel: Channel) -> &'static str {
     if channel == Channel::Throttle {
         "amplitude"
@@ -1084,7 +1065,7 @@ fn amplitude_key(channel: Channel) -> &'static str {
 
 /// The amplitude in SI: its unit follows the channel.
 fn channel_amplitude(at: &At<'_>, r: &InputRaw, channel: Channel) -> Result<f64, FileError> {
-    let channel_name = channel_name(channel);
+    let channel_name = channel.name();
     match (channel, &r.amplitude_deg, &r.amplitude) {
         (Channel::Throttle, Some(d), _) => Err(at.err(
             "amplitude_deg",
