@@ -126,7 +126,7 @@ fn write_table(table: &Table, path: &Path) -> Result<(), Failure> {
 
 /// The case ready to fly, its step warning printed.
 pub(crate) fn prepared(s: &DavemlScenario) -> Result<PreparedCase, Failure> {
-    let case = prepare_case(s).map_err(Failure::input)?;
+    let case = prepare_case(s).map_err(|e| Failure::input(e.to_string()))?;
     if let Some(w) = &case.step_warning {
         eprintln!("warning: {}: {w}", s.path.display());
     }
@@ -150,7 +150,7 @@ pub fn validate(path: &Path) -> Result<(), Failure> {
     }
     println!(
         "  {}",
-        initial_air_data_text(&case).map_err(Failure::input)?
+        initial_air_data_text(&case).map_err(|e| Failure::input(e.to_string()))?
     );
     Ok(())
 }
@@ -242,7 +242,10 @@ pub fn check_case(
     if let Some(t) = &case.trim {
         eprintln!("{}", trim_text(t));
     }
-    eprintln!("{}", initial_air_data_text(&case).map_err(Failure::input)?);
+    eprintln!(
+        "{}",
+        initial_air_data_text(&case).map_err(|e| Failure::input(e.to_string()))?
+    );
     for (file, var_id, name) in case.dynamics.load_model.inner.unfed_inputs() {
         eprintln!(
             "note: {file}: input `{var_id}` ({name}) is neither fed, set nor driven; it keeps its initial value"

@@ -3,22 +3,25 @@
 //! turned into a row of the NESC table (column names and US customary units of
 //! NASA/TM-2015-218675) and a [`StateSample`] for the MCAP.
 
+use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 use nalgebra::Complex;
+use windaxis_analysis::system_poles::PolesError;
 use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::attitude::quaternion_from_euler;
 use windaxis_core::dynamics::Dynamics;
 use windaxis_core::earth::Earth;
+use windaxis_core::error::ModelError;
 use windaxis_core::feedback::Controlled;
 use windaxis_core::record::Evaluation;
 use windaxis_core::state::{RigidBodyState, StateVector};
 use windaxis_core::vehicle::{AircraftDynamics, ControlSchedule, Environment};
-use windaxis_daveml::Model;
 use windaxis_daveml::vehicle::{
     DavemlVehicle, DrivenInputs, EXTRA_STATES, SEA_LEVEL_DENSITY_KG_M3, VariableRef, VehicleError,
     VehicleSpec,
 };
+use windaxis_daveml::{DavemlError, Model};
 use windaxis_log::StateSample;
 
 pub use crate::case_dynamics::{
@@ -97,7 +100,7 @@ fn driven_slots(s: &DavemlScenario) -> (Vec<String>, Vec<Signal>) {
 }
 
 /// A wiring error, at the key that names the variable when there is one.
-fn vehicle_error(s: &DavemlScenario, e: &VehicleError) -> String {
+fn vehicle_error(s: &DavemlScenario, e: &VehicleError) -> CaseError {
     let named = match e {
         VehicleError::UnknownConstant(n) | VehicleError::ComputedConstant { variable: n, .. } => {
             Some((VariableRole::Set, n))
@@ -117,17 +120,50 @@ fn vehicle_error(s: &DavemlScenario, e: &VehicleError) -> String {
                 .error(role, n, e.to_string())
                 .or_else(|| s.sites.error(VariableRole::Feedback, n, e.to_string()))
         })
-        .map_or_else(
-            || format!("{}: vehicle: {e}", s.path.display()),
-            |f| f.to_string(),
-        )
+        .map_or_else(|| unplaced(s, "vehicle", e), CaseError::At)
+}
+
+/// Why a DAVE-ML scenario's vehicle could not be prepared.
+#[derive(Debug, thiserror::Error)]
+pub enum CaseError {
+    /// A DAVE-ML file (boxed: the error is large, the path is not hot).
+    #[error(transparent)]
+    Daveml(Box<DavemlError>),
+    /// Placed at its key in the scenario file.
+    #[error(transparent)]
+    At(#[from] FileError),
+    /// Of the scenario as a whole: what was being built, and why not.
+    #[error("{}: {what}: {reason}", path.display())]
+    Scenario {
+        path: PathBuf,
+        what: &'static str,
+        reason: String,
+    },
+    /// A logged variable the files do not have, in a scenario without its site.
+    #[error("`{0}` names no variable of the vehicle's files")]
+    UnknownLogged(String),
+    /// The initial state could not be evaluated.
+    #[error(transparent)]
+    Evaluation(#[from] ModelError),
+    /// The flown system could not be linearised at its start.
+    #[error("the step check: {0}")]
+    Poles(#[from] PolesError),
+}
+
+/// A [`CaseError::Scenario`] of `s` while building `what`.
+fn unplaced(s: &DavemlScenario, what: &'static str, reason: impl std::fmt::Display) -> CaseError {
+    CaseError::Scenario {
+        path: s.path.clone(),
+        what,
+        reason: reason.to_string(),
+    }
 }
 
 /// Loads the vehicle's files, trims if asked, and builds the dynamics and the initial state.
-pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
+pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, CaseError> {
     let mut models = Vec::new();
     for f in &s.vehicle_files {
-        models.push(Model::from_file(f).map_err(|e| e.to_string())?);
+        models.push(Model::from_file(f).map_err(|e| CaseError::Daveml(Box::new(e)))?);
     }
     let guess = match &s.initial {
         CaseInitial::State(init) => init.clone(),
@@ -152,7 +188,7 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
         add_feedback,
         &actuated,
     )
-    .map_err(|e| format!("{}: feedback: {e}", s.path.display()))?;
+    .map_err(|e| unplaced(s, "feedback", e))?;
     let mut dynamics = AircraftDynamics {
         environment: Environment {
             earth: s.earth,
@@ -182,10 +218,7 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
                     }
                     _ => s.sites.trim_error(e.to_string()),
                 };
-                site.map_or_else(
-                    || format!("{}: trim: {e}", s.path.display()),
-                    |f| f.to_string(),
-                )
+                site.map_or_else(|| unplaced(s, "trim", &e), CaseError::At)
             })?;
             // `keep_adjusted = false`: the trim gives the state; the flight starts with the
             // variables as the files (or `[vehicle.set]`) state them, as the NESC references
@@ -205,15 +238,15 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, String> {
         .iter()
         .map(|name| {
             let v = vehicle.any_variable(name).ok_or_else(|| {
-                let reason = format!("`{name}` names no variable of the vehicle's files");
+                let unknown = CaseError::UnknownLogged(name.clone());
                 s.sites
-                    .error(VariableRole::Log, name, reason.clone())
-                    .map_or(reason, |f| f.to_string())
+                    .error(VariableRole::Log, name, unknown.to_string())
+                    .map_or(unknown, CaseError::At)
             })?;
             let units = &vehicle.variable(v).units;
             Ok((format!("{}_{units}", vehicle.variable(v).name), v))
         })
-        .collect::<Result<Vec<_>, String>>()?;
+        .collect::<Result<Vec<_>, CaseError>>()?;
     let initial_state = initial.to_vector();
     let step_warning = step_warning(s, &dynamics, &initial_state)?;
     Ok(PreparedCase {
@@ -234,7 +267,7 @@ pub fn vehicle_poles(
     s: &DavemlScenario,
     dynamics: &CaseDynamics,
     x0: &StateVector<CASE_STATES>,
-) -> Result<Vec<(Complex<f64>, String)>, String> {
+) -> Result<Vec<(Complex<f64>, String)>, PolesError> {
     let used = 13 + dynamics.load_model.state_end();
     let lateral_deviation = |k: usize| k < EXTRA_STATES;
     dominated_poles(
@@ -263,7 +296,7 @@ fn step_warning(
     s: &DavemlScenario,
     dynamics: &CaseDynamics,
     x0: &StateVector<CASE_STATES>,
-) -> Result<Option<String>, String> {
+) -> Result<Option<String>, CaseError> {
     let Integrator::Rk4 { step_s } = s.simulation.integrator else {
         return Ok(None);
     };
@@ -279,13 +312,18 @@ fn step_warning(
     // A vehicle that cannot be linearised at its start is said, not refused: it may still fly.
     let poles = match poles {
         Ok(poles) => poles,
-        Err(e) => return Ok(Some(format!("the step is not checked: {e}"))),
+        Err(e) => {
+            return Ok(Some(format!(
+                "the step is not checked: {}",
+                CaseError::Poles(e)
+            )));
+        }
     };
     match check_step(step_s, &poles) {
         StepVerdict::Fine => Ok(None),
         StepVerdict::Coarse(warning) => Ok(Some(warning)),
         StepVerdict::Unstable { message, .. } => {
-            Err(FileError::at_key(&s.path, &s.text, "simulation.step_s", message).to_string())
+            Err(FileError::at_key(&s.path, &s.text, "simulation.step_s", message).into())
         }
     }
 }
@@ -505,7 +543,7 @@ pub fn state_sample(
 
 /// The prepared initial state's air data, in the units DAVE-ML commands are usually given in:
 /// what absolute commands (`altitudeMslCommand`, `equivalentAirspeedCommand`) are set from.
-pub fn initial_air_data_text(case: &PreparedCase) -> Result<String, String> {
+pub fn initial_air_data_text(case: &PreparedCase) -> Result<String, ModelError> {
     let held = case.dynamics.schedule.controls(0.0);
     let mut r = CaseRecord::default();
     Dynamics::derivatives(
@@ -515,8 +553,7 @@ pub fn initial_air_data_text(case: &PreparedCase) -> Result<String, String> {
         &held,
         &mut r,
         Evaluation::Sample,
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let a = &r.air;
     let keas_kt = a.airspeed_mps * (a.density_kg_m3 / SEA_LEVEL_DENSITY_KG_M3).sqrt() / KNOT_MPS;
     Ok(format!(

@@ -83,8 +83,8 @@ pub enum RunError {
     #[error(transparent)]
     Feedback(#[from] FeedbackError),
     /// The flown system could not be linearised (for the step check).
-    #[error("{0}")]
-    Linearisation(String),
+    #[error("the step check: {0}")]
+    Linearisation(windaxis_analysis::system_poles::PolesError),
     /// A model's thread panicked (a bug: the run layer does not panic on user data).
     #[error("a model thread panicked")]
     ThreadPanicked,

@@ -8,7 +8,7 @@
 //! warning is given.
 
 use nalgebra::Complex;
-use windaxis_analysis::system_poles::system_poles;
+use windaxis_analysis::system_poles::{PolesError, system_poles};
 use windaxis_core::dynamics::Dynamics;
 use windaxis_core::state::StateVector;
 
@@ -77,7 +77,7 @@ pub fn dominated_poles<const N: usize, D: Dynamics<N>>(
     used: usize,
     extra: impl Fn(usize) -> String,
     extra_scale: impl Fn(usize, f64) -> f64,
-) -> Result<Vec<(C64, String)>, String> {
+) -> Result<Vec<(C64, String)>, PolesError> {
     const RIGID: [&str; 13] = [
         "position x",
         "position y",
@@ -104,7 +104,7 @@ pub fn dominated_poles<const N: usize, D: Dynamics<N>>(
             k => extra_scale(k - 13, speed),
         })
         .collect();
-    let poles = system_poles(d, 0.0, x0, &scales).map_err(|e| format!("the step check: {e}"))?;
+    let poles = system_poles(d, 0.0, x0, &scales)?;
     Ok(poles
         .into_iter()
         .map(|p| {
@@ -123,7 +123,7 @@ pub fn flown_system_poles<const N: usize, D: Dynamics<N>>(
     used: usize,
     what: &str,
     extra: impl Fn(usize) -> String,
-) -> Result<Vec<Pole>, String> {
+) -> Result<Vec<Pole>, PolesError> {
     Ok(dominated_poles(d, x0, used, extra, |_, _| 1.0)?
         .into_iter()
         .map(|(lambda, state)| Pole {
