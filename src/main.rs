@@ -263,6 +263,14 @@ impl Failure {
             message: message.into(),
         }
     }
+    /// A library error: exit 2 when the input is at fault, 1 when the computation failed.
+    pub fn of(error: impl std::fmt::Display, bad_input: bool) -> Self {
+        if bad_input {
+            Failure::input(error.to_string())
+        } else {
+            Failure::run(error.to_string())
+        }
+    }
 }
 
 fn main() -> ExitCode {

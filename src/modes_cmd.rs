@@ -23,11 +23,8 @@ use crate::vehicle::{
 
 impl From<AnalysisError> for Failure {
     fn from(e: AnalysisError) -> Self {
-        if e.is_bad_input() {
-            Failure::input(e.to_string())
-        } else {
-            Failure::run(e.to_string())
-        }
+        let bad_input = e.is_bad_input();
+        Failure::of(e, bad_input)
     }
 }
 

@@ -29,11 +29,8 @@ pub fn parse_set(text: &str) -> Result<ModelSet, UnknownModelSet> {
 
 impl From<VehicleError> for Failure {
     fn from(e: VehicleError) -> Self {
-        if e.is_bad_input() {
-            Failure::input(e.to_string())
-        } else {
-            Failure::run(e.to_string())
-        }
+        let bad_input = e.is_bad_input();
+        Failure::of(e, bad_input)
     }
 }
 
