@@ -68,6 +68,8 @@ impl VehicleError {
 /// An aircraft ready to fly, and how its model was obtained.
 pub struct Vehicle {
     pub aircraft: Aircraft<DerivativeModel>,
+    /// The flat Earth it is trimmed and linearised over: the scenario's, or the local flat
+    /// Earth at the start of a round one ([`local_flat_earth`]); the atmosphere and the wind.
     pub environment: Environment<FlatEarth, UsStandard1976>,
     pub model_set: ModelSet,
     /// How the model set was obtained from the file (starts with the set's name).
@@ -103,7 +105,7 @@ pub fn is_scenario(path: &Path) -> bool {
 }
 
 /// The vehicle of an aircraft spec with the model set `model` ([`ModelSet::data`]), then
-/// `overrides`, in `wind`.
+/// `overrides`, in `environment`.
 fn build(
     mut spec: AircraftSpec,
     aircraft_path: &Path,
