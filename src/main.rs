@@ -470,7 +470,8 @@ fn convert(
             "internal error: the converted file does not read back: {e}"
         ))
     })?;
-    windaxis_scenario::campaign::write_atomically(output, &text).map_err(Failure::run)?;
+    windaxis_scenario::file_write::write_atomically(output, &text)
+        .map_err(|e| Failure::run(e.to_string()))?;
     println!("wrote {}", output.display());
     for a in &conversion.assumptions {
         println!("assumed: {a}");

@@ -56,8 +56,8 @@ pub fn run(
             std::fs::create_dir_all(dir)
                 .map_err(|e| Failure::input(format!("{}: {e}", dir.display())))?;
         }
-        windaxis_scenario::campaign::write_atomically(p, &csv(&campaign.sweeps, &points))
-            .map_err(Failure::run)?;
+        windaxis_scenario::file_write::write_atomically(p, &csv(&campaign.sweeps, &points))
+            .map_err(|e| Failure::run(e.to_string()))?;
     }
     if let Some(dir) = plot_dir {
         let written = crate::modes_plot::write_all(dir, &campaign.sweeps, &points)?;

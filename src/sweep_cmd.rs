@@ -11,8 +11,8 @@ use std::time::{Duration, Instant};
 use windaxis_scenario::campaign::{
     AnyMetric, Campaign, CampaignIdentity, Metric, MonteCarlo, RunOptions, RunResult, Shard,
     ShardTable, Sweep, Vary, check_merge, file, identity_path, merge_tables, parse_metric,
-    write_atomically,
 };
+use windaxis_scenario::file_write::write_atomically;
 
 use crate::Failure;
 use crate::outputs::{Kind, Plan};
@@ -266,7 +266,7 @@ fn open_table(
             Err(e) => return Err(io("read the table to resume", e)),
         }
     }
-    write_atomically(output, &table).map_err(Failure::input)?;
+    write_atomically(output, &table).map_err(|e| Failure::input(e.to_string()))?;
     let f = std::fs::OpenOptions::new()
         .append(true)
         .open(output)
@@ -325,7 +325,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
         &identity_file,
         &identity.to_text(&output.display().to_string()),
     )
-    .map_err(Failure::run)?;
+    .map_err(|e| Failure::run(e.to_string()))?;
     let (table, done) = open_table(&c, &s, &output, a.resume)?;
     let todo: Vec<usize> = c
         .indices()
@@ -385,7 +385,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     let text = std::fs::read_to_string(&output)
         .map_err(|e| Failure::run(format!("{}: cannot read it back: {e}", output.display())))?;
     let sorted = merge_tables(&[(output.display().to_string(), text)]).map_err(Failure::run)?;
-    write_atomically(&output, &sorted).map_err(Failure::run)?;
+    write_atomically(&output, &sorted).map_err(|e| Failure::run(e.to_string()))?;
     eprintln!("{summary}; wrote {}", output.display());
     Ok(())
 }
@@ -438,12 +438,12 @@ pub fn merge(tables: &[PathBuf], output: &Path) -> Result<(), Failure> {
         .collect();
     let merged_identity = check_merge(&shards).map_err(Failure::input)?;
     let merged = merge_tables(&texts).map_err(Failure::input)?;
-    write_atomically(output, &merged).map_err(Failure::run)?;
+    write_atomically(output, &merged).map_err(|e| Failure::run(e.to_string()))?;
     write_atomically(
         &output_identity,
         &merged_identity.to_text(&output.display().to_string()),
     )
-    .map_err(Failure::run)?;
+    .map_err(|e| Failure::run(e.to_string()))?;
     eprintln!(
         "merged {} shard tables of {} runs into {}",
         tables.len(),

@@ -55,13 +55,8 @@ pub enum SinkError {
     #[error(transparent)]
     Log(#[from] windaxis_log::LogError),
     /// A file the sink writes itself (the CSV table).
-    #[error("{}: {operation}: {source}", path.display())]
-    File {
-        path: std::path::PathBuf,
-        /// What was being done: "cannot create", "cannot write", "cannot rename it to …".
-        operation: String,
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] crate::file_write::WriteError),
     /// The thread that writes the merged records of several runs stopped.
     #[error("the log writer stopped")]
     WriterStopped,

@@ -26,6 +26,7 @@ mod earth_file;
 pub mod error;
 pub mod feedback_file;
 pub mod field_path;
+pub mod file_write;
 mod input_kinds;
 pub mod modes;
 pub mod modes_sweep;

@@ -16,6 +16,7 @@ use windaxis_log::{
 };
 
 use crate::feedback_file::FEEDBACK_SIGNAL_PREFIX;
+use crate::file_write::WriteError;
 use crate::outputs::{Output, VehicleRecord};
 use crate::run::{PreparedModel, Sink, SinkError, StopReason, log_decimation};
 use crate::scenario::{Initial, Integrator, Scenario};
@@ -373,7 +374,7 @@ impl CsvSink {
         } else {
             std::fs::File::create(&tmp)
         }
-        .map_err(|e| file_error(&tmp, "cannot create", e))?;
+        .map_err(|e| WriteError::new(&tmp, "cannot create", e))?;
         let mut out = BufWriter::new(file);
         let header: Vec<String> = std::iter::once("model".to_string())
             .chain(columns.iter().map(|c| match c {
@@ -381,7 +382,8 @@ impl CsvSink {
                 c => c.name(axes),
             }))
             .collect();
-        writeln!(out, "{}", header.join(",")).map_err(|e| file_error(&tmp, "cannot write", e))?;
+        writeln!(out, "{}", header.join(","))
+            .map_err(|e| WriteError::new(&tmp, "cannot write", e))?;
         Ok(CsvSink {
             out,
             tmp,
@@ -397,13 +399,13 @@ impl CsvSink {
             if self.tmp != self.path {
                 let _ = std::fs::remove_file(&self.tmp);
             }
-            return Err(file_error(&self.tmp, "cannot write", e));
+            return Err(WriteError::new(&self.tmp, "cannot write", e).into());
         }
         if self.tmp != self.path {
             std::fs::rename(&self.tmp, &self.path).map_err(|e| {
-                file_error(
+                WriteError::new(
                     &self.tmp,
-                    &format!("cannot rename it to {}", self.path.display()),
+                    format!("cannot rename it to {}", self.path.display()),
                     e,
                 )
             })?;
@@ -412,22 +414,14 @@ impl CsvSink {
     }
 }
 
-fn file_error(path: &Path, operation: &str, source: std::io::Error) -> SinkError {
-    SinkError::File {
-        path: path.to_path_buf(),
-        operation: operation.to_string(),
-        source,
-    }
-}
-
 impl Sink for CsvSink {
     fn sample(&mut self, run: usize, r: &VehicleRecord) -> Result<(), SinkError> {
-        let error = |e| file_error(&self.tmp, "cannot write", e);
+        let error = |e| WriteError::new(&self.tmp, "cannot write", e);
         write!(self.out, "{}", self.names[run]).map_err(error)?;
         for c in &self.columns {
             write!(self.out, ",{}", c.value(r)).map_err(error)?;
         }
-        writeln!(self.out).map_err(error)
+        Ok(writeln!(self.out).map_err(error)?)
     }
 }
 

@@ -7,8 +7,7 @@
 //! reason; it never stops the campaign. Finished runs can be streamed row by row to a table that
 //! [`Campaign::finished_runs`] reads back to resume an interrupted campaign.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -561,41 +560,6 @@ impl Campaign {
         }
         out
     }
-
-    /// Writes [`Campaign::csv`] to `<path>.tmp`, then renames it to `path`.
-    pub fn write_csv(&self, path: &Path, results: &[RunResult]) -> Result<PathBuf, String> {
-        write_atomically(path, &self.csv(results))?;
-        Ok(path.to_path_buf())
-    }
-}
-
-/// Writes `text` to `<path>.tmp`, syncs it, then renames it to `path`; a device or FIFO `path`
-/// is written in place (a rename would replace the node with a regular file).
-pub fn write_atomically(path: &Path, text: &str) -> Result<(), String> {
-    if windaxis_log::is_special_file(path) {
-        return std::fs::OpenOptions::new()
-            .write(true)
-            .open(path)
-            .and_then(|mut f| f.write_all(text.as_bytes()))
-            .map_err(|e| format!("{}: cannot write: {e}", path.display()));
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    let mut f = std::fs::File::create(&tmp)
-        .map_err(|e| format!("{}: cannot create: {e}", tmp.display()))?;
-    if let Err(e) = f.write_all(text.as_bytes()).and_then(|_| f.sync_all()) {
-        // A half-written copy helps no one (a full disk): leave the old file as it was.
-        let _ = std::fs::remove_file(&tmp);
-        return Err(format!("{}: cannot write: {e}", tmp.display()));
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        format!(
-            "{}: cannot rename it to {}: {e}",
-            tmp.display(),
-            path.display()
-        )
-    })
 }
 
 /// The shortest text that reads back exactly; empty when undefined (not finite).
