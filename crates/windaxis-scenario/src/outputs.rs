@@ -304,9 +304,6 @@ impl Output {
     /// The signal's value in the record of an aircraft file's vehicle.
     #[inline]
     pub fn value(self, r: &VehicleRecord) -> f64 {
-        if let Some(v) = self.flight_value(r) {
-            return v;
-        }
         let deg = f64::to_degrees;
         let c = &r.detail.controls;
         match self {
@@ -326,7 +323,8 @@ impl Output {
                     CoefficientPart::Two => b.rate_2[i],
                 }
             }
-            _ => unreachable!("flight_value gives every other signal"),
+            // Every other signal is every vehicle's (the test below keeps the two lists one).
+            flight => flight.flight_value(r).unwrap_or(f64::NAN),
         }
     }
 }
@@ -352,6 +350,19 @@ impl Signals for Record<ControlledDetail<DavemlDetail>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The aircraft-only signals are exactly those `flight_value` does not give.
+    #[test]
+    fn every_signal_is_an_aircraft_signal_or_a_flight_signal() {
+        let any_vehicle: Record<()> = Record::default();
+        for o in Output::all().into_iter().chain([Output::Feedback(0)]) {
+            assert_eq!(
+                o.needs_aircraft(),
+                o.flight_value(&any_vehicle).is_none(),
+                "{o:?}"
+            );
+        }
+    }
 
     #[test]
     fn names_round_trip() {

@@ -14,7 +14,7 @@ use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::attitude::quaternion_from_euler;
 use windaxis_core::attitude::{body_to_reference, euler_from_matrix};
 use windaxis_core::earth::geodetic::Geodetic;
-use windaxis_core::earth::{Earth, EarthModel, FlatEarth, RatesRelativeTo};
+use windaxis_core::earth::{Earth, EarthModel, FlatEarth, RatesRelativeTo, RoundEarth};
 use windaxis_core::feedback::{BlockDiagram, Controlled, FeedbackError};
 use windaxis_core::gravity::Gravity;
 use windaxis_core::state::{RigidBodyState, StateVector};
@@ -37,13 +37,9 @@ pub struct PreparedModel {
     /// The flat Earth the model is trimmed and linearised over ([`local_flat_earth`]), with the
     /// scenario's atmosphere and wind.
     pub environment: Environment<FlatEarth, UsStandard1976>,
-    /// The Earth model flown over (the scenario's `[earth]`).
-    pub earth: Earth,
-    /// The initial rigid-body state over `environment`'s flat Earth and the initial (trim)
-    /// controls.
+    /// The initial rigid-body state over `environment`'s flat Earth (flown placed on the
+    /// scenario's Earth by [`place_on`]) and the initial (trim) controls.
     pub initial_state: StateVector<13>,
-    /// The same state on `earth` ([`place_on`]; equal to `initial_state` over the flat Earth).
-    pub flown_state: StateVector<13>,
     pub initial_controls: Controls,
     pub trim: Option<TrimPoint>,
     /// The scenario's feedback blocks (flown around `vehicle`, see [`controlled`]).
@@ -187,17 +183,20 @@ fn start_point(s: &Scenario) -> Geodetic {
 pub fn local_flat_earth(s: &Scenario) -> FlatEarth {
     match &s.earth {
         Earth::Flat(flat) => *flat,
-        Earth::Round(round) => {
-            let r = round.ellipsoid.ecef_from_geodetic(&start_point(s));
-            let omega = round.earth_rate();
-            let effective = round.gravitation(&r) - omega.cross(&omega.cross(&r));
-            FlatEarth {
-                gravity: Gravity::Constant {
-                    acceleration_mps2: effective.norm(),
-                },
-            }
-        }
+        Earth::Round(round) => FlatEarth {
+            gravity: Gravity::Constant {
+                acceleration_mps2: effective_gravity_mps2(s, round),
+            },
+        },
     }
+}
+
+/// The effective gravity at the start of `s` on `round`: gravitation less the centripetal
+/// acceleration of the Earth-fixed point, m/s².
+fn effective_gravity_mps2(s: &Scenario, round: &RoundEarth) -> f64 {
+    let r = round.ellipsoid.ecef_from_geodetic(&start_point(s));
+    let omega = round.earth_rate();
+    (round.gravitation(&r) - omega.cross(&omega.cross(&r))).norm()
 }
 
 /// Over a round Earth, what an analysis over [`local_flat_earth`] leaves out, in words; `None`
@@ -206,12 +205,7 @@ pub fn round_earth_note(s: &Scenario) -> Option<String> {
     let Earth::Round(round) = &s.earth else {
         return None;
     };
-    let Gravity::Constant {
-        acceleration_mps2: g,
-    } = local_flat_earth(s).gravity
-    else {
-        return None;
-    };
+    let g = effective_gravity_mps2(s, round);
     let speed_mps = match &s.initial {
         Initial::Trim(target) => target.airspeed_mps,
         Initial::State {
@@ -298,9 +292,7 @@ pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
                 description,
                 vehicle,
                 environment: environment.clone(),
-                earth: s.earth,
                 initial_state,
-                flown_state: place_on(s, &initial_state),
                 initial_controls,
                 trim: trim_point,
                 feedback: s.feedback.clone(),
@@ -355,44 +347,38 @@ pub fn fly(
 ) -> Result<RunEnd, RunError> {
     let m = &models[index];
     let vehicle = controlled(&m.vehicle, &m.feedback.diagram)?;
-    let states = 13 + vehicle.state_end();
-    match &m.earth {
-        Earth::Flat(_) => by_state_count!(
-            states,
-            fly_n(
-                s,
-                m,
-                m.environment.clone(),
-                &m.flown_state,
-                vehicle,
-                index,
-                sink,
-                interrupt,
-                progress
-            )
-        ),
+    match &s.earth {
+        Earth::Flat(_) => {
+            let environment = m.environment.clone();
+            fly_over(s, m, environment, vehicle, index, sink, interrupt, progress)
+        }
         Earth::Round(round) => {
             let environment = Environment {
                 earth: round.with_local_origin(&start_point(s)),
                 atmosphere: m.environment.atmosphere,
                 wind: m.environment.wind.clone(),
             };
-            by_state_count!(
-                states,
-                fly_n(
-                    s,
-                    m,
-                    environment,
-                    &m.flown_state,
-                    vehicle,
-                    index,
-                    sink,
-                    interrupt,
-                    progress
-                )
-            )
+            fly_over(s, m, environment, vehicle, index, sink, interrupt, progress)
         }
     }
+}
+
+/// [`fly`] over the Earth of `environment`, instantiated for the vehicle's state count.
+#[allow(clippy::too_many_arguments)] // the flight, where it flies, and where its records go
+fn fly_over<E: EarthModel>(
+    s: &Scenario,
+    m: &PreparedModel,
+    environment: Environment<E, UsStandard1976>,
+    vehicle: FlownVehicle,
+    index: usize,
+    sink: &mut dyn Sink,
+    interrupt: &AtomicBool,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunEnd, RunError> {
+    by_state_count!(
+        13 + vehicle.state_end(),
+        fly_n(s, m, environment, vehicle, index, sink, interrupt, progress)
+    )
 }
 
 /// Calls `f::<N>(args)` with the smallest instantiated state count N ≥ `needed`, the states of
@@ -486,14 +472,14 @@ fn fly_n<const N: usize>(
     s: &Scenario,
     m: &PreparedModel,
     environment: Environment<impl EarthModel, UsStandard1976>,
-    rigid: &StateVector<13>,
     vehicle: FlownVehicle,
     index: usize,
     sink: &mut dyn Sink,
     interrupt: &AtomicBool,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunEnd, RunError> {
-    let (dynamics, x0) = flown_dynamics::<N, _>(s, m, environment, rigid, vehicle);
+    let rigid = place_on(s, &m.initial_state);
+    let (dynamics, x0) = flown_dynamics::<N, _>(s, m, environment, &rigid, vehicle);
     let flight = Flight {
         simulation: &s.simulation,
         log_rate_hz: s.output.log_rate_hz,
