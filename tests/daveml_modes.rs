@@ -63,6 +63,23 @@ fn the_f16_modes_over_the_rotating_earth_are_the_flat_earth_ones_within_its_rate
             "{l}: nearest round-Earth pole {nearest:e} > {bound:e}"
         );
     }
+    // VALIDATION.md's table ("Poles of any flown vehicle"), to its six decimals: (flat, WGS-84).
+    let table = [
+        ((-0.010120, 0.0), (-0.009899, 0.0)),
+        ((-0.006241, 0.080115), (-0.006240, 0.079826)),
+        ((-1.131341, 2.233292), (-1.131247, 2.233302)),
+        ((-2.956231, 0.0), (-2.957442, 0.0)),
+        ((-0.388784, 3.295692), (-0.388450, 3.294133)),
+    ];
+    let listed = |poles: &[Complex<f64>], (re, im): (f64, f64)| {
+        poles
+            .iter()
+            .any(|p| (p.re - re).abs() <= 5e-7 && (p.im - im).abs() <= 5e-7)
+    };
+    for (on_flat, on_wgs84) in table {
+        assert!(listed(&flat, on_flat), "{on_flat:?} not in {flat:?}");
+        assert!(listed(&round, on_wgs84), "{on_wgs84:?} not in {round:?}");
+    }
 }
 
 #[test]

@@ -182,6 +182,8 @@ fn over_wgs84_the_earths_rotation_pushes_a_northward_flight_east() {
     // Somigliana's normal gravity at 37.1° (9.79915 m/s²) less the free-air gradient
     // 3.086e-6 s⁻² × 300 m: 9.79822 m/s²; the J2 field differs from it by 1e-5 of g.
     assert!((g - 9.79822).abs() < 1e-4, "{g}");
+    // The value docs/scenario-format.md and VALIDATION.md quote.
+    assert!((g - 9.79826).abs() < 5e-6, "{g}");
     let flat = scenario(
         &format!("[earth]\nmodel = \"flat\"\ngravity_mps2 = {g:e}\n"),
         "",
@@ -204,6 +206,9 @@ fn over_wgs84_the_earths_rotation_pushes_a_northward_flight_east() {
         drift_m <= bound_m && drift_m > 0.3 * bound_m,
         "east drift {drift_m} m, bound {bound_m} m"
     );
+    // The numbers VALIDATION.md and docs/scenario-format.md quote.
+    assert!((bound_m - 0.78).abs() < 0.005, "{bound_m}");
+    assert!((drift_m - 0.58).abs() < 0.005, "{drift_m}");
 }
 
 /// Latitude and longitude are for the round models, within ±90° and ±180°.
