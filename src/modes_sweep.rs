@@ -57,7 +57,12 @@ pub fn base_scenario(path: &Path, args: &ConditionArgs) -> Result<Scenario, Fail
                 path.display()
             ))
         })?;
-        s.initial = Initial::Trim(target);
+        let start = s.initial.position();
+        s.initial = Initial::Trim {
+            latitude_rad: start.latitude_rad,
+            longitude_rad: start.longitude_rad,
+            target,
+        };
     }
     let set = [
         ("initial.airspeed_mps", args.airspeed_mps),

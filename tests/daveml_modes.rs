@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::{nesc_dir, root, scratch, windaxis};
+use common::{nesc_dir, root, scratch, windaxis, without_geodetic_position};
 use nalgebra::Complex;
 
 fn poles(scenario: &std::path::Path) -> Vec<Complex<f64>> {
@@ -38,10 +38,10 @@ fn the_f16_modes_over_the_rotating_earth_are_the_flat_earth_ones_within_its_rate
     // The local gravity of case 11's initial point (its CSV's localGravity_ft_s2 at t = 0).
     let g = 9.8110777969142;
     let flat = scratch("daveml_modes", "f16_flat.toml");
-    let flat_text = text.replace(
+    let flat_text = without_geodetic_position(&text.replace(
         "[earth]\nmodel = \"wgs84\"\n",
         &format!("[earth]\nmodel = \"flat\"\ngravity_mps2 = {g}\n"),
-    );
+    ));
     assert_ne!(flat_text, text);
     std::fs::write(&flat, flat_text).unwrap();
     let (round, flat) = (poles(&round), poles(&flat));

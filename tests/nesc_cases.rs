@@ -9,7 +9,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::{nesc_dir, root, scratch, windaxis};
+use common::{nesc_dir, root, scratch, windaxis, without_geodetic_position};
 
 fn check(case: &str) -> serde_json::Value {
     let Some(dir) = nesc_dir() else {
@@ -261,9 +261,9 @@ fn bad_daveml_scenarios_are_input_errors_naming_line_and_field() {
     expect_input_error(
         "driven_unknown.toml",
         &format!(
-            "{MINIMAL}\n[[vehicle.inputs]]\nvariable = \"noSuchInput\"\nkind = \"step\"\nstart_s = 0.5\namplitude = 1.0\n"
+            "{MINIMAL}\n[[inputs]]\nvariable = \"noSuchInput\"\nkind = \"step\"\nstart_s = 0.5\namplitude = 1.0\n"
         ),
-        ":17:12: vehicle.inputs[0].variable: `noSuchInput` names no free variable",
+        ":17:12: inputs[0].variable: `noSuchInput` names no free variable",
     );
     expect_input_error(
         "unknown_adjust.toml",
@@ -338,7 +338,7 @@ fn case_11_trim_on_a_flat_earth_reproduces_the_packages_design_trim() {
         .next()
         .unwrap()
         .to_string();
-    let path = write_scenario("flat_11.toml", &flat);
+    let path = write_scenario("flat_11.toml", &without_geodetic_position(&flat));
     let out = windaxis()
         .current_dir(root())
         .env("WINDAXIS_NESC_DIR", &dir)

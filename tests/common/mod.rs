@@ -20,6 +20,15 @@ pub fn success_stdout(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
+/// A round-Earth scenario's text without its `[initial] latitude_deg`/`longitude_deg` lines, for
+/// flying it over the flat Earth (which has no geodetic position: the keys are errors there).
+pub fn without_geodetic_position(text: &str) -> String {
+    text.lines()
+        .filter(|l| !l.starts_with("latitude_deg") && !l.starts_with("longitude_deg"))
+        .map(|l| format!("{l}\n"))
+        .collect()
+}
+
 /// The `windaxis` binary under test.
 pub fn windaxis() -> Command {
     Command::new(env!("CARGO_BIN_EXE_windaxis"))

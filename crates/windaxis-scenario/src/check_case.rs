@@ -9,7 +9,6 @@ use std::sync::atomic::AtomicBool;
 use nalgebra::Complex;
 use windaxis_analysis::system_poles::PolesError;
 use windaxis_core::atmosphere::UsStandard1976;
-use windaxis_core::attitude::quaternion_from_euler;
 use windaxis_core::dynamics::Dynamics;
 use windaxis_core::earth::Earth;
 use windaxis_core::error::ModelError;
@@ -25,17 +24,16 @@ use windaxis_daveml::{DavemlError, Model};
 use windaxis_log::StateSample;
 
 pub use crate::case_dynamics::{
-    CASE_STATES, CaseDynamics, CaseRecord, CaseVehicle, DrivenSchedule, LocalOrigin, initial_rigid,
+    CASE_STATES, CaseDynamics, CaseRecord, CaseVehicle, DrivenSchedule,
 };
-use crate::daveml_scenario::{
-    CaseInitial, DavemlScenario, GeodeticInitial, InitialVelocity, VariableRole,
-};
+use crate::daveml_scenario::{DavemlScenario, VariableRole};
 use crate::daveml_trim::{TrimError, TrimResult, trim_case, trim_state};
 use crate::driver::{Flight, RunError, SinkError, StopReason, fly_dynamics};
 use crate::error::FileError;
 use crate::feedback_file::FEEDBACK_SIGNAL_PREFIX;
+use crate::initial::{Initial, LocalOrigin, StartState, initial_rigid};
 use crate::nesc::Table;
-use crate::scenario::Integrator;
+use crate::scenario::{InputTarget, Integrator};
 use crate::signals::Signal;
 use crate::sinks::motion_sample;
 use crate::step_check::{Pole, StepVerdict, check_step, dominated_poles, feedback_state_name};
@@ -66,11 +64,8 @@ pub struct PreparedCase {
 
 /// The course of the line `lateralDeviationError` is measured from: the initial ground track
 /// (the heading when at rest).
-fn initial_course_rad(init: &GeodeticInitial) -> f64 {
-    let ned = match init.velocity {
-        InitialVelocity::Ned(v) => v,
-        InitialVelocity::Body(v) => quaternion_from_euler(&init.euler) * v,
-    };
+fn initial_course_rad(init: &StartState) -> f64 {
+    let ned = init.velocity_ned_mps();
     if ned.x.hypot(ned.y) > 1e-9 {
         ned.y.atan2(ned.x)
     } else {
@@ -81,19 +76,24 @@ fn initial_course_rad(init: &GeodeticInitial) -> f64 {
 /// The driven slots of a scenario: the feedback blocks' variables first (block channel c is
 /// slot c), then the other variables its signals drive; and each slot's signal.
 fn driven_slots(s: &DavemlScenario) -> (Vec<String>, Vec<Signal>) {
+    let variable_inputs = || {
+        s.inputs.iter().filter_map(|d| match &d.target {
+            InputTarget::Variable(v) => Some((v, &d.signal)),
+            InputTarget::Channel(_) => None,
+        })
+    };
     let mut driven = s.feedback_variables.clone();
-    for d in &s.inputs {
-        if !driven.contains(&d.variable) {
-            driven.push(d.variable.clone());
+    for (v, _) in variable_inputs() {
+        if !driven.contains(v) {
+            driven.push(v.clone());
         }
     }
     let signals = driven
         .iter()
         .map(|v| {
-            s.inputs
-                .iter()
-                .find(|d| &d.variable == v)
-                .map_or_else(Signal::default, |d| d.signal.clone())
+            variable_inputs()
+                .find(|(d, _)| *d == v)
+                .map_or_else(Signal::default, |(_, signal)| signal.clone())
         })
         .collect();
     (driven, signals)
@@ -166,8 +166,8 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, CaseError> {
         models.push(Model::from_file(f).map_err(|e| CaseError::Daveml(Box::new(e)))?);
     }
     let guess = match &s.initial {
-        CaseInitial::State(init) => init.clone(),
-        CaseInitial::Trim(t) => trim_state(t, 0.0),
+        Initial::State { state, .. } => state.clone(),
+        Initial::Trim { target, .. } => trim_state(&s.initial.position(), target, 0.0),
     };
     let (driven, signals) = driven_slots(s);
     let vehicle = DavemlVehicle::new(VehicleSpec {
@@ -202,33 +202,38 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, CaseError> {
         ),
         euler_every_evaluation: s.stop.needs_euler(),
     };
-    let (init, trim) = match &s.initial {
-        CaseInitial::State(init) => (init.clone(), None),
-        CaseInitial::Trim(t) => {
-            let before: Vec<(VariableRef, f64)> = t
+    let (init, trim) = match (&s.initial, &s.trim) {
+        (Initial::Trim { target, .. }, Some(adjusted)) => {
+            let before: Vec<(VariableRef, f64)> = adjusted
                 .adjust
                 .iter()
                 .filter_map(|name| dynamics.load_model.inner.free_variable(name))
                 .map(|v| (v, dynamics.load_model.inner.constant(v)))
                 .collect();
-            let result = trim_case(&mut dynamics, t).map_err(|e| {
-                let site = match &e {
-                    TrimError::UnknownVariable(n) => {
-                        s.sites.error(VariableRole::Adjust, n, e.to_string())
-                    }
-                    _ => s.sites.trim_error(e.to_string()),
-                };
-                site.map_or_else(|| unplaced(s, "trim", &e), CaseError::At)
-            })?;
+            let result = trim_case(&mut dynamics, &s.initial.position(), target, adjusted)
+                .map_err(|e| {
+                    let site = match &e {
+                        TrimError::UnknownVariable(n) => {
+                            s.sites.error(VariableRole::Adjust, n, e.to_string())
+                        }
+                        _ => s.sites.trim_error(e.to_string()),
+                    };
+                    site.map_or_else(|| unplaced(s, "trim", &e), CaseError::At)
+                })?;
             // `keep_adjusted = false`: the trim gives the state; the flight starts with the
             // variables as the files (or `[vehicle.set]`) state them, as the NESC references
             // fly cases 15 and 16.
-            if !t.keep_adjusted {
+            if !adjusted.keep_adjusted {
                 for (v, value) in before {
                     dynamics.load_model.inner.set_constant(v, value);
                 }
             }
             (result.initial.clone(), Some(result))
+        }
+        (Initial::State { state, .. }, _) => (state.clone(), None),
+        // The parser gives a trimmed start its [trim] table.
+        (Initial::Trim { target, .. }, None) => {
+            (trim_state(&s.initial.position(), target, 0.0), None)
         }
     };
     let (initial, origin) = initial_rigid(&s.earth, &init);

@@ -588,7 +588,7 @@ pub fn compare(
             // The trim value of the analysis signal: its first logged value when the run
             // starts from a trim.
             let fit = match (&s.initial, samples.first()) {
-                (Initial::Trim(_), Some((_, v))) => {
+                (Initial::Trim { .. }, Some((_, v))) => {
                     reject_growth_of_decay(fit, &t, &y, v[analysis_index])
                 }
                 _ => fit,

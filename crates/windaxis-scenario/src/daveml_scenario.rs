@@ -5,28 +5,23 @@
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::Vector3;
 use serde::Deserialize;
 use toml::Spanned;
-use windaxis_core::attitude::EulerAngles;
-use windaxis_core::earth::geodetic::Geodetic;
-use windaxis_core::earth::{Earth, RatesRelativeTo};
+use windaxis_core::earth::Earth;
 use windaxis_core::wind::WindField;
 use windaxis_daveml::vehicle::Constant;
 
 use crate::earth_file::{EarthRaw, validate_earth};
-use crate::error::{
-    At, Context, FileError, Num, NumArray, Str, first_given, name_of, rounded, span_of,
-};
+use crate::error::{At, Context, FileError, Num, Str, name_of, rounded};
 use crate::feedback_file::{BlockRaw, Targets, validate_feedback};
-use crate::input_kinds::{KindKeys, Target, add_component, validate_kind};
-use crate::scenario::{Feedback, OutputSettings, Simulation, Stop};
+use crate::initial::Initial;
+use crate::initial_file::{InitialRaw, validate_initial};
+use crate::inputs_file::{InputRaw, validate_inputs};
+use crate::scenario::{Feedback, Input, OutputSettings, Simulation, Stop, VehicleKind};
 use crate::scenario_file::{
-    OutputRaw, SCENARIO_SCHEMA_VERSION, SignalsOf, SimulationRaw, StopRaw, validate_output,
+    OutputRaw, SCENARIO_SCHEMA_VERSION, SimulationRaw, StopRaw, validate_output,
     validate_simulation, validate_stop,
 };
-use crate::signals::Signal;
-use crate::units::{FOOT_M, KNOT_MPS, RAD_PER_DEG};
 use crate::wind_file::{WindContext, WindRaw, validate_wind};
 use windaxis_core::integrate::fixed::{FixedStep, GridError};
 
@@ -72,24 +67,10 @@ pub fn resolve_data_path(dir: &Path, written: &str) -> Result<PathBuf, Vec<PathB
     }
 }
 
-/// How the initial velocity is given.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum InitialVelocity {
-    /// Relative to the Earth, local NED components.
-    Ned(Vector3<f64>),
-    /// Relative to the Earth, body components.
-    Body(Vector3<f64>),
-}
-
-/// A steady, wings-level trim: the state follows from the unknowns (α and the adjusted
-/// variables) that zero the accelerations relative to local NED (docs/scenario-format.md).
+/// `[trim]` of a trimmed DAVE-ML start: what the trim adjusts and zeroes. The condition itself
+/// (airspeed, heading, flight-path angle, position) is the scenario's [`Initial::Trim`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct TrimCondition {
-    pub position: Geodetic,
-    /// True airspeed relative to the air mass.
-    pub airspeed_mps: f64,
-    pub heading_rad: f64,
-    pub flight_path_rad: f64,
+pub struct AdjustedTrim {
     /// DAVE-ML free variables the trim adjusts (`name` or `file:varID`).
     pub adjust: Vec<String>,
     pub residuals: TrimResiduals,
@@ -105,30 +86,6 @@ pub enum TrimResiduals {
     Longitudinal,
     /// u̇, v̇, ẇ, ṗ, q̇, ṙ.
     All,
-}
-
-/// How the run starts.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CaseInitial {
-    State(GeodeticInitial),
-    Trim(TrimCondition),
-}
-
-/// A time signal added to a DAVE-ML variable (in its own units).
-#[derive(Debug, Clone, PartialEq)]
-pub struct DrivenInput {
-    pub variable: String,
-    pub signal: Signal,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct GeodeticInitial {
-    pub position: Geodetic,
-    pub velocity: InitialVelocity,
-    /// Attitude relative to local NED.
-    pub euler: EulerAngles,
-    pub body_rates_rps: Vector3<f64>,
-    pub rates_relative_to: RatesRelativeTo,
 }
 
 /// What `check-case` compares against.
@@ -157,12 +114,14 @@ pub struct DavemlScenario {
     pub constants: Vec<Constant>,
     /// DAVE-ML variables written as extra CSV columns (`[vehicle] log`).
     pub logged: Vec<String>,
-    /// Signals on DAVE-ML variables, one per variable (components summed).
-    pub inputs: Vec<DrivenInput>,
+    /// `[[inputs]]`: signals on DAVE-ML variables, one per variable (components summed).
+    pub inputs: Vec<Input>,
     /// `[vehicle.feed_start_s]`: simulator-fed variables fed only from a time on, s.
     pub feed_start_s: Vec<(String, f64)>,
     pub earth: Earth,
-    pub initial: CaseInitial,
+    pub initial: Initial,
+    /// `[trim]`: with `[initial] mode = "trim"` (and only then).
+    pub trim: Option<AdjustedTrim>,
     pub wind: WindField,
     pub simulation: Simulation,
     /// `[stop]`: ground contact and limits on the signals every vehicle has.
@@ -181,7 +140,7 @@ pub struct DavemlScenario {
 pub enum VariableRole {
     /// A `[vehicle.set]` key.
     Set,
-    /// A `[[vehicle.inputs]]` `variable`.
+    /// An `[[inputs]]` `variable`.
     Input,
     /// A `[trim] adjust` entry.
     Adjust,
@@ -265,14 +224,32 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
         }
     }
     let earth = validate_earth(&top, &raw.earth)?;
-    let initial = validate_initial(&top, &raw.initial, &raw.trim, &mut sites)?;
+    let initial = validate_initial(&top, &raw.initial, VehicleKind::Daveml, &earth)?;
+    let trim = validate_adjusted_trim(&top, &raw.trim, &raw.initial, &initial, &mut sites)?;
     let wind = match &raw.wind {
         // The mean wind only: turbulence and gusts need an aircraft's trim and span.
         Some(w) => validate_wind(&top, w, &WindContext::default())?,
         None => WindField::Calm,
     };
     let (simulation, grid) = validate_simulation(&top, &raw.simulation)?;
-    let inputs = validate_inputs(&top, &raw.vehicle, grid.as_ref(), &mut sites)?;
+    if let Some(moved) = &raw.vehicle.get_ref().inputs {
+        return Err(top.child("vehicle", raw.vehicle.span()).err(
+            "inputs",
+            moved.span(),
+            "`[[vehicle.inputs]]` is now the top-level `[[inputs]]` every scenario has, with the same keys (`variable`, `kind`, `amplitude`, ...): rename the tables (docs/scenario-format.md, [[inputs]])",
+        ));
+    }
+    let inputs = validate_inputs(&top, &raw.inputs, VehicleKind::Daveml, grid.as_ref())?;
+    for (i, entry) in raw.inputs.iter().flatten().enumerate() {
+        if let Some(v) = &entry.get_ref().variable {
+            let at = top.child(&format!("inputs[{i}]"), entry.span());
+            sites.add(
+                VariableRole::Input,
+                v.get_ref(),
+                at.err("variable", v.span(), ""),
+            );
+        }
+    }
     let feed_start_s = validate_feed_starts(&top, &raw.vehicle, grid.as_ref(), &mut sites)?;
     let mut targets = Targets::Variables(Vec::new());
     let feedback = validate_feedback(&top, &raw.feedback, &mut targets)?;
@@ -290,7 +267,7 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
             );
         }
     }
-    let stop = validate_stop(&top, &raw.stop, SignalsOf::Daveml)?;
+    let stop = validate_stop(&top, &raw.stop, VehicleKind::Daveml)?;
     let output = validate_output(&top, &raw.output, dir, &simulation)?;
     let check = validate_check(&top, &raw.check, dir)?;
     Ok(DavemlScenario {
@@ -305,6 +282,7 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
         feed_start_s,
         earth,
         initial,
+        trim,
         wind,
         simulation,
         stop,
@@ -328,6 +306,7 @@ struct Raw {
     trim: Option<Spanned<TrimRaw>>,
     wind: Option<Spanned<WindRaw>>,
     simulation: Spanned<SimulationRaw>,
+    inputs: Option<Vec<Spanned<InputRaw>>>,
     stop: Option<Spanned<StopRaw>>,
     output: Option<Spanned<OutputRaw>>,
     check: Option<Spanned<CheckRaw>>,
@@ -341,43 +320,8 @@ struct VehicleRaw {
     log: Option<Spanned<Vec<Str>>>,
     set: Option<Spanned<std::collections::BTreeMap<String, Spanned<toml::Value>>>>,
     feed_start_s: Option<Spanned<std::collections::BTreeMap<String, Spanned<toml::Value>>>>,
-    inputs: Option<Vec<Spanned<DrivenRaw>>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct DrivenRaw {
-    variable: Option<Str>,
-    kind: Option<Str>,
-    start_s: Option<Num>,
-    amplitude: Option<Num>,
-    width_s: Option<Num>,
-    unit_s: Option<Num>,
-    duration_s: Option<Num>,
-    frequency_hz: Option<Num>,
-    phase_deg: Option<Num>,
-    start_frequency_hz: Option<Num>,
-    end_frequency_hz: Option<Num>,
-    sweep: Option<Str>,
-    switch: Option<Str>,
-}
-
-impl DrivenRaw {
-    fn kind_keys(&self) -> KindKeys<'_> {
-        KindKeys {
-            kind: &self.kind,
-            start_s: &self.start_s,
-            width_s: &self.width_s,
-            unit_s: &self.unit_s,
-            duration_s: &self.duration_s,
-            frequency_hz: &self.frequency_hz,
-            phase_deg: &self.phase_deg,
-            start_frequency_hz: &self.start_frequency_hz,
-            end_frequency_hz: &self.end_frequency_hz,
-            sweep: &self.sweep,
-            switch: &self.switch,
-        }
-    }
+    /// Moved to the top-level `[[inputs]]`: kept to say so.
+    inputs: Option<Spanned<toml::Value>>,
 }
 
 #[derive(Deserialize)]
@@ -386,28 +330,6 @@ struct TrimRaw {
     adjust: Spanned<Vec<Str>>,
     zero: Option<Str>,
     keep_adjusted: Option<Spanned<bool>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct InitialRaw {
-    mode: Option<Str>,
-    airspeed_mps: Option<Num>,
-    airspeed_fps: Option<Num>,
-    airspeed_kt: Option<Num>,
-    heading_deg: Option<Num>,
-    flight_path_deg: Option<Num>,
-    latitude_deg: Option<Num>,
-    longitude_deg: Option<Num>,
-    altitude_m: Option<Num>,
-    altitude_ft: Option<Num>,
-    velocity_ned_mps: Option<NumArray>,
-    velocity_ned_fps: Option<NumArray>,
-    velocity_body_mps: Option<NumArray>,
-    velocity_body_fps: Option<NumArray>,
-    euler_deg: Option<NumArray>,
-    body_rates_dps: Option<NumArray>,
-    body_rates_relative_to: Option<Str>,
 }
 
 #[derive(Deserialize)]
@@ -535,180 +457,69 @@ fn validate_feed_starts(
     Ok(starts)
 }
 
-const RATE_FRAMES: [(RatesRelativeTo, &str); 3] = [
-    (RatesRelativeTo::Earth, "earth"),
-    (RatesRelativeTo::Inertial, "inertial"),
-    (RatesRelativeTo::Ned, "ned"),
-];
-
-fn validate_initial(
+/// `[trim]`: required with `[initial] mode = "trim"`, refused without it.
+fn validate_adjusted_trim(
     top: &At<'_>,
-    raw: &Spanned<InitialRaw>,
-    trim: &Option<Spanned<TrimRaw>>,
+    raw: &Option<Spanned<TrimRaw>>,
+    initial_raw: &Spanned<InitialRaw>,
+    initial: &Initial,
     sites: &mut VariableSites,
-) -> Result<CaseInitial, FileError> {
-    let at = top.child("initial", raw.span());
-    let r = raw.get_ref();
-    let angle = |key: &'static str, n: &Option<Num>, limit: f64| -> Result<f64, FileError> {
-        let Some(n) = n else { return Ok(0.0) };
-        let v = at.finite(key, n)?;
-        if v.abs() > limit {
-            return Err(at.err(
-                key,
-                n.span(),
-                format!("must be within −{limit}…{limit} degrees, got {v}"),
+) -> Result<Option<AdjustedTrim>, FileError> {
+    let trimmed = matches!(initial, Initial::Trim { .. });
+    let trim = match (raw, trimmed) {
+        (None, false) => return Ok(None),
+        (Some(t), false) => {
+            return Err(top.err(
+                "trim",
+                t.span(),
+                "[trim] applies to [initial] mode = \"trim\" only",
             ));
         }
-        Ok(v * RAD_PER_DEG)
-    };
-    let latitude_rad = angle("latitude_deg", &r.latitude_deg, 90.0)?;
-    let longitude_rad = angle("longitude_deg", &r.longitude_deg, 180.0)?;
-    let altitude_m = at
-        .required(&[
-            ("altitude_m", &r.altitude_m, 1.0),
-            ("altitude_ft", &r.altitude_ft, FOOT_M),
-        ])?
-        .value;
-    let position = Geodetic {
-        latitude_rad,
-        longitude_rad,
-        altitude_m,
-    };
-    let is_trim = match &r.mode {
-        Some(m) => name_of(&[(false, "state"), (true, "trim")], m, &at, "mode")?,
-        None => false,
-    };
-    let trim_keys = [
-        ("airspeed_mps", span_of(&r.airspeed_mps)),
-        ("airspeed_fps", span_of(&r.airspeed_fps)),
-        ("airspeed_kt", span_of(&r.airspeed_kt)),
-        ("heading_deg", span_of(&r.heading_deg)),
-        ("flight_path_deg", span_of(&r.flight_path_deg)),
-    ];
-    if is_trim {
-        let state_keys = [
-            ("velocity_ned_mps", span_of(&r.velocity_ned_mps)),
-            ("velocity_ned_fps", span_of(&r.velocity_ned_fps)),
-            ("velocity_body_mps", span_of(&r.velocity_body_mps)),
-            ("velocity_body_fps", span_of(&r.velocity_body_fps)),
-            ("euler_deg", span_of(&r.euler_deg)),
-            ("body_rates_dps", span_of(&r.body_rates_dps)),
-            ("body_rates_relative_to", span_of(&r.body_rates_relative_to)),
-        ];
-        if let Some((key, span)) = first_given(&state_keys) {
-            return Err(at.err(key, span, format!("`{key}` belongs to mode = \"state\"; a trim is steady and wings level, its state follows from `airspeed_*`, `heading_deg` and `flight_path_deg`")));
+        (None, true) => {
+            return Err(top.child("initial", initial_raw.span()).err_here(
+                "mode = \"trim\" needs a [trim] table naming the DAVE-ML variables to adjust (`adjust = [...]`)",
+            ));
         }
-        let airspeed = at.required(&[
-            ("airspeed_mps", &r.airspeed_mps, 1.0),
-            ("airspeed_fps", &r.airspeed_fps, FOOT_M),
-            ("airspeed_kt", &r.airspeed_kt, KNOT_MPS),
-        ])?;
-        let airspeed_mps = at.positive(&airspeed, "the airspeed")?;
-        let heading_rad = angle("heading_deg", &r.heading_deg, 360.0)?;
-        let flight_path_rad = angle("flight_path_deg", &r.flight_path_deg, 89.0)?;
-        let Some(trim) = trim else {
-            return Err(at.err_here("mode = \"trim\" needs a [trim] table naming the DAVE-ML variables to adjust (`adjust = [...]`)"));
-        };
-        let adjust: Vec<String> = trim
-            .get_ref()
+        (Some(t), true) => t,
+    };
+    let tat = top.child("trim", trim.span());
+    let r = trim.get_ref();
+    if r.adjust.get_ref().is_empty() {
+        return Err(tat.err(
+            "adjust",
+            r.adjust.span(),
+            "name at least one DAVE-ML variable to adjust",
+        ));
+    }
+    for (i, a) in r.adjust.get_ref().iter().enumerate() {
+        let site = tat.err(&format!("adjust[{i}]"), a.span(), "");
+        sites.add(VariableRole::Adjust, a.get_ref(), site);
+    }
+    if let Some(mode) = &initial_raw.get_ref().mode {
+        let at = top.child("initial", initial_raw.span());
+        sites.trim_condition = Some(at.err("mode", mode.span(), ""));
+    }
+    let residuals = match &r.zero {
+        Some(z) => name_of(
+            &[
+                (TrimResiduals::Longitudinal, "longitudinal"),
+                (TrimResiduals::All, "all"),
+            ],
+            z,
+            &tat,
+            "zero",
+        )?,
+        None => TrimResiduals::Longitudinal,
+    };
+    Ok(Some(AdjustedTrim {
+        adjust: r
             .adjust
             .get_ref()
             .iter()
             .map(|a| a.get_ref().clone())
-            .collect();
-        if adjust.is_empty() {
-            return Err(top.child("trim", trim.span()).err(
-                "adjust",
-                trim.get_ref().adjust.span(),
-                "name at least one DAVE-ML variable to adjust",
-            ));
-        }
-        let tat = top.child("trim", trim.span());
-        for (i, a) in trim.get_ref().adjust.get_ref().iter().enumerate() {
-            let site = tat.err(&format!("adjust[{i}]"), a.span(), "");
-            sites.add(VariableRole::Adjust, a.get_ref(), site);
-        }
-        if let Some(mode) = &r.mode {
-            sites.trim_condition = Some(at.err("mode", mode.span(), ""));
-        }
-        let residuals = match &trim.get_ref().zero {
-            Some(z) => name_of(
-                &[
-                    (TrimResiduals::Longitudinal, "longitudinal"),
-                    (TrimResiduals::All, "all"),
-                ],
-                z,
-                &tat,
-                "zero",
-            )?,
-            None => TrimResiduals::Longitudinal,
-        };
-        return Ok(CaseInitial::Trim(TrimCondition {
-            position,
-            airspeed_mps,
-            heading_rad,
-            flight_path_rad,
-            adjust,
-            residuals,
-            keep_adjusted: trim
-                .get_ref()
-                .keep_adjusted
-                .as_ref()
-                .is_none_or(|k| *k.get_ref()),
-        }));
-    }
-    if let Some((key, span)) = first_given(&trim_keys) {
-        return Err(at.err(key, span, format!("`{key}` belongs to mode = \"trim\"")));
-    }
-    if let Some(t) = trim {
-        return Err(top.err(
-            "trim",
-            t.span(),
-            "[trim] applies to [initial] mode = \"trim\" only",
-        ));
-    }
-    let ned = at.vector3(
-        &[
-            ("velocity_ned_mps", &r.velocity_ned_mps, 1.0),
-            ("velocity_ned_fps", &r.velocity_ned_fps, FOOT_M),
-        ],
-        "[north, east, down]",
-    )?;
-    let body = at.vector3(
-        &[
-            ("velocity_body_mps", &r.velocity_body_mps, 1.0),
-            ("velocity_body_fps", &r.velocity_body_fps, FOOT_M),
-        ],
-        "[u, v, w]",
-    )?;
-    let velocity = match (ned, body) {
-        (Some(_), Some((_, key, span))) => {
-            return Err(at.err(
-                key,
-                span,
-                "give the velocity once: in NED (`velocity_ned_*`) or in body axes (`velocity_body_*`)",
-            ));
-        }
-        (Some((v, ..)), None) => InitialVelocity::Ned(v),
-        (None, Some((v, ..))) => InitialVelocity::Body(v),
-        (None, None) => InitialVelocity::Ned(Vector3::zeros()),
-    };
-    let euler = at.degrees3("euler_deg", &r.euler_deg, "[roll, pitch, yaw]")?;
-    let body_rates_rps = at.degrees3("body_rates_dps", &r.body_rates_dps, "[p, q, r]")?;
-    let rates_relative_to = match &r.body_rates_relative_to {
-        Some(s) => name_of(&RATE_FRAMES, s, &at, "body_rates_relative_to")?,
-        None => RatesRelativeTo::Earth,
-    };
-    Ok(CaseInitial::State(GeodeticInitial {
-        position,
-        velocity,
-        euler: EulerAngles {
-            roll_rad: euler.x,
-            pitch_rad: euler.y,
-            yaw_rad: euler.z,
-        },
-        body_rates_rps,
-        rates_relative_to,
+            .collect(),
+        residuals,
+        keep_adjusted: r.keep_adjusted.as_ref().is_none_or(|k| *k.get_ref()),
     }))
 }
 
@@ -784,64 +595,4 @@ fn validate_check(
         }
     }
     Ok(spec)
-}
-
-fn validate_inputs(
-    top: &At<'_>,
-    vehicle: &Spanned<VehicleRaw>,
-    grid: Option<&FixedStep>,
-    sites: &mut VariableSites,
-) -> Result<Vec<DrivenInput>, FileError> {
-    let mut out: Vec<DrivenInput> = Vec::new();
-    let Some(entries) = &vehicle.get_ref().inputs else {
-        return Ok(out);
-    };
-    let vat = top.child("vehicle", vehicle.span());
-    for (i, e) in entries.iter().enumerate() {
-        let at = vat.child(&format!("inputs[{i}]"), e.span());
-        let r = e.get_ref();
-        let Some(variable) = &r.variable else {
-            return Err(at.missing("variable", &[]).with_reason(
-                "missing field `variable` (the S-119 `name` or `file:varID` of a free variable)"
-                    .to_owned(),
-            ));
-        };
-        sites.add(
-            VariableRole::Input,
-            variable.get_ref(),
-            at.err("variable", variable.span(), ""),
-        );
-        let variable = variable.get_ref().clone();
-        // In the variable's own units, added to it as is: no conversion.
-        let amplitude = || match &r.amplitude {
-            Some(a) => at.finite("amplitude", a),
-            None => Err(at.missing("amplitude", &[]).with_reason(format!(
-                "missing field `amplitude`: an input on {variable} needs its amplitude"
-            ))),
-        };
-        let target = Target {
-            key: "variable",
-            name: &variable,
-            amplitude_key: "amplitude",
-        };
-        let component = validate_kind(&at, &r.kind_keys(), &target, amplitude, grid)?;
-        let index = match out.iter().position(|d| d.variable == variable) {
-            Some(k) => k,
-            None => {
-                out.push(DrivenInput {
-                    variable: variable.clone(),
-                    signal: Signal::default(),
-                });
-                out.len() - 1
-            }
-        };
-        add_component(
-            &at,
-            &r.kind_keys(),
-            &target,
-            &mut out[index].signal,
-            component,
-        )?;
-    }
-    Ok(out)
 }

@@ -16,8 +16,10 @@
 //! weighted by 10 m); all six are reported.
 
 use nalgebra::{DMatrix, DVector, Vector3};
+use windaxis_analysis::trim::TrimTarget;
 use windaxis_core::attitude::EulerAngles;
 use windaxis_core::dynamics::Dynamics;
+use windaxis_core::earth::geodetic::Geodetic;
 use windaxis_core::earth::{EarthModel, RatesRelativeTo};
 use windaxis_core::error::ModelError;
 use windaxis_core::record::Evaluation;
@@ -25,8 +27,9 @@ use windaxis_core::state::{ANGULAR_RATE, RigidBodyState};
 
 use windaxis_daveml::vehicle::VariableRef;
 
-use crate::case_dynamics::{CASE_STATES, CaseDynamics, CaseRecord, initial_rigid};
-use crate::daveml_scenario::{GeodeticInitial, InitialVelocity, TrimCondition, TrimResiduals};
+use crate::case_dynamics::{CASE_STATES, CaseDynamics, CaseRecord};
+use crate::daveml_scenario::{AdjustedTrim, TrimResiduals};
+use crate::initial::{InitialVelocity, StartState, initial_rigid};
 
 /// Residual norm at which the trim is converged, m/s².
 pub const TRIM_TOLERANCE_MPS2: f64 = 1e-10;
@@ -37,7 +40,7 @@ const MAX_ITERATIONS: usize = 100;
 /// A converged trim.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrimResult {
-    pub initial: GeodeticInitial,
+    pub initial: StartState,
     pub alpha_rad: f64,
     /// Each adjusted variable, its value (own units) and units.
     pub adjusted: Vec<(String, f64, String)>,
@@ -69,21 +72,29 @@ pub enum TrimError {
     OutsideData { alpha_deg: f64, held: String },
 }
 
-/// The initial state of the trim condition at angle of attack α, given the wind there.
-pub fn trim_state(t: &TrimCondition, alpha_rad: f64) -> GeodeticInitial {
-    trim_state_in_wind(t, alpha_rad, &Vector3::zeros())
+/// A trim to solve: the condition at its position, and the residuals it zeroes.
+struct Problem<'a> {
+    position: Geodetic,
+    target: &'a TrimTarget,
+    residuals: TrimResiduals,
+}
+
+/// The initial state of the trim condition `target` at `position` at angle of attack α.
+pub fn trim_state(position: &Geodetic, target: &TrimTarget, alpha_rad: f64) -> StartState {
+    trim_state_in_wind(position, target, alpha_rad, &Vector3::zeros())
 }
 
 fn trim_state_in_wind(
-    t: &TrimCondition,
+    position: &Geodetic,
+    t: &TrimTarget,
     alpha_rad: f64,
     wind_ned_mps: &Vector3<f64>,
-) -> GeodeticInitial {
+) -> StartState {
     let (sg, cg) = t.flight_path_rad.sin_cos();
     let (sp, cp) = t.heading_rad.sin_cos();
     let air = Vector3::new(cg * cp, cg * sp, -sg) * t.airspeed_mps;
-    GeodeticInitial {
-        position: t.position,
+    StartState {
+        position: *position,
         velocity: InitialVelocity::Ned(air + wind_ned_mps),
         euler: EulerAngles {
             roll_rad: 0.0,
@@ -97,24 +108,24 @@ fn trim_state_in_wind(
 
 fn residual(
     d: &CaseDynamics,
-    t: &TrimCondition,
+    t: &Problem,
     alpha_rad: f64,
-) -> Result<([f64; 6], GeodeticInitial), ModelError> {
+) -> Result<([f64; 6], StartState), ModelError> {
     evaluated(d, t, alpha_rad).map(|(r, init, _)| (r, init))
 }
 
 /// The residual, the initial state and the record of the evaluation at α.
 fn evaluated(
     d: &CaseDynamics,
-    t: &TrimCondition,
+    t: &Problem,
     alpha_rad: f64,
-) -> Result<([f64; 6], GeodeticInitial, CaseRecord), ModelError> {
+) -> Result<([f64; 6], StartState, CaseRecord), ModelError> {
     let env = &d.environment;
     let wind = env
         .wind
         .sample(0.0, &Vector3::zeros(), t.position.altitude_m)
         .velocity_ned_mps;
-    let init = trim_state_in_wind(t, alpha_rad, &wind);
+    let init = trim_state_in_wind(&t.position, t.target, alpha_rad, &wind);
     let (rigid, _) = initial_rigid(&env.earth, &init);
     let x = rigid.to_vector::<CASE_STATES>();
     let mut record = Dynamics::<CASE_STATES>::new_record(d);
@@ -216,7 +227,7 @@ fn set_all(d: &mut CaseDynamics, slots: &[(usize, usize)], u: &DVector<f64>) {
 /// Levenberg–Marquardt from `u`; returns the best point, its cost and the iterations taken.
 fn solve_from(
     d: &mut CaseDynamics,
-    t: &TrimCondition,
+    t: &Problem,
     slots: &[(usize, usize)],
     mut u: DVector<f64>,
 ) -> Result<(DVector<f64>, f64, usize), ModelError> {
@@ -277,9 +288,20 @@ fn solve_from(
     Ok((u, cost, iterations))
 }
 
-/// Trims `d` (adjusting its vehicle's constants in place) for the condition `t`.
-pub fn trim_case(d: &mut CaseDynamics, t: &TrimCondition) -> Result<TrimResult, TrimError> {
-    let slots = t
+/// Trims `d` (adjusting its vehicle's constants in place) for the condition `target` at
+/// `position`, varying and zeroing what `adjusted` says.
+pub fn trim_case(
+    d: &mut CaseDynamics,
+    position: &Geodetic,
+    target: &TrimTarget,
+    adjusted: &AdjustedTrim,
+) -> Result<TrimResult, TrimError> {
+    let t = &Problem {
+        position: *position,
+        target,
+        residuals: adjusted.residuals,
+    };
+    let slots = adjusted
         .adjust
         .iter()
         .map(|name| {
@@ -326,7 +348,7 @@ pub fn trim_case(d: &mut CaseDynamics, t: &TrimCondition) -> Result<TrimResult, 
     };
     set_all(d, &slots, &u);
     let (r, initial, record) = evaluated(d, t, u[0])?;
-    let adjusted: Vec<(String, f64, String)> = t
+    let adjusted: Vec<(String, f64, String)> = adjusted
         .adjust
         .iter()
         .zip(&slots)

@@ -58,7 +58,7 @@ fn bad(path: &str, why: &str) -> String {
 /// initial mode).
 pub fn parse(path: &str, s: &Scenario) -> Result<FieldPath, String> {
     let segments: Vec<&str> = path.split('.').collect();
-    let trim = matches!(s.initial, Initial::Trim(_));
+    let trim = matches!(s.initial, Initial::Trim { .. });
     let field = match segments.as_slice() {
         ["initial", key] => {
             let f = match *key {
@@ -151,10 +151,7 @@ pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, Str
         return Err(format!("{p} = {value}: not a finite number"));
     }
     let mut out = s.clone();
-    let target = match &mut out.initial {
-        Initial::Trim(t) => Some(t),
-        Initial::State { .. } => None,
-    };
+    let target = out.initial.trim_target_mut();
     let need_trim = || format!("{p}: the scenario's [initial] is not a trim target");
     match &path.field {
         Field::Airspeed => {

@@ -1,7 +1,7 @@
-//! The input-signal kinds of docs/scenario-format.md (`[[inputs]]`), shared by aircraft
-//! `[[inputs]]` and DAVE-ML `[[vehicle.inputs]]`: the kind names, each kind's required and
-//! optional keys, building the [`Component`] and checking its breakpoints against the RK4 grid.
-//! What an entry drives (a channel, a variable) and its amplitude's unit stay with the caller.
+//! The input-signal kinds of docs/scenario-format.md (`[[inputs]]`): the kind names, each kind's
+//! required and optional keys, building the [`Component`] and checking its breakpoints against
+//! the RK4 grid. What an entry drives (a channel, a variable) and its amplitude's unit are
+//! [`crate::inputs_file`]'s.
 
 use std::ops::Range;
 

@@ -56,7 +56,7 @@ pub struct Analysis {
 /// straight, level flight at the aircraft's reference condition for an explicit initial state.
 pub fn scenario_target(s: &Scenario) -> Option<TrimTarget> {
     match &s.initial {
-        Initial::Trim(t) => Some(*t),
+        Initial::Trim { target, .. } => Some(*target),
         Initial::State { .. } => s.aircraft.reference_condition.as_ref().map(|r| TrimTarget {
             airspeed_mps: r.airspeed_mps,
             altitude_m: r.altitude_m,

@@ -4,14 +4,12 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use nalgebra::Vector3;
 use windaxis_aero::actuator::{Actuated, Channel};
 use windaxis_aero::aircraft::Aircraft;
 use windaxis_aero::data::{AeroData, DataError};
 use windaxis_aero::model::{Controls, DerivativeModel};
 use windaxis_analysis::trim::{TrimError, TrimPoint, trim};
 use windaxis_core::atmosphere::UsStandard1976;
-use windaxis_core::attitude::quaternion_from_euler;
 use windaxis_core::attitude::{body_to_reference, euler_from_matrix};
 use windaxis_core::earth::geodetic::Geodetic;
 use windaxis_core::earth::{Earth, EarthModel, FlatEarth, RatesRelativeTo, RoundEarth};
@@ -22,6 +20,7 @@ use windaxis_core::vehicle::{AircraftDynamics, Environment, ScheduleFn};
 
 use crate::driver::{Flight, RunError, fly_dynamics};
 pub use crate::driver::{RunEnd, SinkError, StopReason, log_decimation};
+use crate::initial::initial_rigid;
 use crate::outputs::VehicleRecord;
 use crate::scenario::{Feedback, Initial, Integrator, ModelSet, Override, Scenario};
 use crate::step_check::{Pole, StepVerdict, check_step, feedback_state_name, flown_system_poles};
@@ -158,23 +157,6 @@ pub fn model_data(file: &AeroData, model: ModelSet, overrides: &[Override]) -> (
     (data, description)
 }
 
-/// The initial altitude of a scenario, m.
-fn initial_altitude_m(s: &Scenario) -> f64 {
-    match &s.initial {
-        Initial::Trim(target) => target.altitude_m,
-        Initial::State { altitude_m, .. } => *altitude_m,
-    }
-}
-
-/// The geodetic start of a run over a round Earth.
-fn start_point(s: &Scenario) -> Geodetic {
-    Geodetic {
-        latitude_rad: s.latitude_rad,
-        longitude_rad: s.longitude_rad,
-        altitude_m: initial_altitude_m(s),
-    }
-}
-
 /// The flat Earth a scenario's models are trimmed and linearised over: the scenario's own, or,
 /// over a round model, the local flat Earth at the start, with the effective gravity there
 /// (gravitation less the centripetal acceleration of the Earth-fixed point). The Coriolis
@@ -194,7 +176,7 @@ pub fn local_flat_earth(s: &Scenario) -> FlatEarth {
 /// The effective gravity at the start of `s` on `round`: gravitation less the centripetal
 /// acceleration of the Earth-fixed point, m/s².
 fn effective_gravity_mps2(s: &Scenario, round: &RoundEarth) -> f64 {
-    let r = round.ellipsoid.ecef_from_geodetic(&start_point(s));
+    let r = round.ellipsoid.ecef_from_geodetic(&s.initial.position());
     let omega = round.earth_rate();
     (round.gravitation(&r) - omega.cross(&omega.cross(&r))).norm()
 }
@@ -206,24 +188,19 @@ pub fn round_earth_note(s: &Scenario) -> Option<String> {
         return None;
     };
     let g = effective_gravity_mps2(s, round);
-    let speed_mps = match &s.initial {
-        Initial::Trim(target) => target.airspeed_mps,
-        Initial::State {
-            velocity_body_mps, ..
-        } => velocity_body_mps.norm(),
-    };
+    let start = s.initial.position();
     Some(format!(
         "over the round Earth: trimmed and linearised over the local flat Earth at {:.4}°, {:.4}° with its effective gravity {g:.5} m/s²; the flight's Earth-rate and transport-rate terms (2Ω + V/R = {:.3e} rad/s) and the gravity gradient are left out of this analysis, not out of the run",
-        s.latitude_rad.to_degrees(),
-        s.longitude_rad.to_degrees(),
-        2.0 * round.rotation_rate_rps + speed_mps / round.ellipsoid.equatorial_radius_m,
+        start.latitude_rad.to_degrees(),
+        start.longitude_rad.to_degrees(),
+        2.0 * round.rotation_rate_rps + s.initial.speed_mps() / round.ellipsoid.equatorial_radius_m,
     ))
 }
 
 /// A state over the flat Earth of [`local_flat_earth`] placed on the scenario's Earth: the same
-/// velocity relative to the Earth in local NED, attitude relative to local NED and body rates
-/// relative to local NED (a steady flight stays steady), at the scenario's latitude and
-/// longitude and the state's altitude.
+/// velocity relative to the Earth in local NED and attitude relative to local NED, at the
+/// scenario's latitude and longitude and the state's altitude; the body rates relative to local
+/// NED for a trim (a steady flight stays steady), relative to the frame an explicit state names.
 pub fn place_on(s: &Scenario, flat: &StateVector<13>) -> StateVector<13> {
     let Earth::Round(round) = &s.earth else {
         return *flat;
@@ -232,7 +209,11 @@ pub fn place_on(s: &Scenario, flat: &StateVector<13>) -> StateVector<13> {
     let ned_from_body = body_to_reference(&rigid.attitude);
     let point = Geodetic {
         altitude_m: -rigid.position_m.z,
-        ..start_point(s)
+        ..s.initial.position()
+    };
+    let rates_relative_to = match &s.initial {
+        Initial::Trim { .. } => RatesRelativeTo::Ned,
+        Initial::State { state, .. } => state.rates_relative_to,
     };
     round
         .initial_state(
@@ -241,7 +222,7 @@ pub fn place_on(s: &Scenario, flat: &StateVector<13>) -> StateVector<13> {
             &(ned_from_body * rigid.velocity_mps),
             &euler_from_matrix(&ned_from_body),
             &rigid.angular_rate_rps,
-            RatesRelativeTo::Ned,
+            rates_relative_to,
         )
         .to_vector()
 }
@@ -265,24 +246,13 @@ pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
                 .map_err(|source| PrepareError::Data { model, source })?;
             aircraft.control_limits = s.control_limits;
             let (initial_state, initial_controls, trim_point) = match &s.initial {
-                Initial::Trim(target) => {
+                Initial::Trim { target, .. } => {
                     let p = trim(&aircraft, &environment, target)
                         .map_err(|source| PrepareError::Trim { model, source })?;
                     (p.state, p.controls, Some(p))
                 }
-                Initial::State {
-                    altitude_m,
-                    velocity_body_mps,
-                    euler,
-                    body_rates_rps,
-                    controls,
-                } => {
-                    let rigid = RigidBodyState {
-                        position_m: Vector3::new(0.0, 0.0, -altitude_m),
-                        velocity_mps: *velocity_body_mps,
-                        attitude: *quaternion_from_euler(euler).quaternion(),
-                        angular_rate_rps: *body_rates_rps,
-                    };
+                Initial::State { state, controls } => {
+                    let (rigid, _) = initial_rigid(&Earth::Flat(environment.earth), state);
                     (rigid.to_vector(), *controls, None)
                 }
             };
@@ -354,7 +324,7 @@ pub fn fly(
         }
         Earth::Round(round) => {
             let environment = Environment {
-                earth: round.with_local_origin(&start_point(s)),
+                earth: round.with_local_origin(&s.initial.position()),
                 atmosphere: m.environment.atmosphere,
                 wind: m.environment.wind.clone(),
             };

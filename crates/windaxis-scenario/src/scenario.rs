@@ -3,17 +3,17 @@
 
 use std::path::PathBuf;
 
-use nalgebra::Vector3;
+use windaxis_aero::actuator::Channel;
 use windaxis_aero::aircraft::ControlLimits;
+use windaxis_aero::data::ForceAxes;
 use windaxis_aero::data::Variable;
 use windaxis_aero::model::Controls;
-use windaxis_analysis::trim::TrimTarget;
-use windaxis_core::attitude::EulerAngles;
 use windaxis_core::earth::Earth;
 use windaxis_core::integrate::adaptive::AdaptiveSettings;
 use windaxis_core::wind::WindField;
 
 use crate::AircraftSpec;
+pub use crate::initial::Initial;
 use crate::outputs::Output;
 use crate::signals::Signal;
 
@@ -23,6 +23,15 @@ pub const DEFAULT_START_TIME_UNIX_NS: u64 = 946_728_000_000_000_000;
 /// Which aerodynamic model set a run flies (corrected, legacy, common-practice): the one enum
 /// of windaxis-aero every command uses.
 pub use windaxis_aero::model_set::ModelSet;
+
+/// The kind of vehicle a scenario flies: an aircraft file (with its force axes), or a set of
+/// DAVE-ML files, whose signals are those of the rigid body, the air and the wind only and whose
+/// controls are its variables.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum VehicleKind {
+    AircraftFile(ForceAxes),
+    Daveml,
+}
 
 /// A derivative replaced by a constant (per rad, SI) in one model.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,21 +50,6 @@ pub struct ModelRun {
     pub overrides: Vec<Override>,
 }
 
-/// How the run starts.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Initial {
-    /// Trimmed by each model for this condition.
-    Trim(TrimTarget),
-    /// An explicit state (flat Earth).
-    State {
-        altitude_m: f64,
-        velocity_body_mps: Vector3<f64>,
-        euler: EulerAngles,
-        body_rates_rps: Vector3<f64>,
-        controls: Controls,
-    },
-}
-
 #[derive(Debug, Clone, PartialEq)]
 pub enum Integrator {
     Rk4 { step_s: f64 },
@@ -69,6 +63,21 @@ pub struct Simulation {
     pub start_time_unix_ns: u64,
 }
 
+/// What a scripted input drives: an aircraft file's control channel or a DAVE-ML vehicle's
+/// variable (by its S-119 `name` or `file:varID`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum InputTarget {
+    Channel(Channel),
+    Variable(String),
+}
+
+/// `[[inputs]]`: one time signal per target, every entry on it summed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Input {
+    pub target: InputTarget,
+    pub signal: Signal,
+}
+
 /// Scripted inputs per control channel (added to the initial controls).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ChannelInputs {
@@ -80,6 +89,24 @@ pub struct ChannelInputs {
 }
 
 impl ChannelInputs {
+    /// The signals of `inputs` on channels (variables are a DAVE-ML vehicle's, not channels).
+    pub fn from_inputs(inputs: &[Input]) -> ChannelInputs {
+        let mut out = ChannelInputs::default();
+        for input in inputs {
+            if let InputTarget::Channel(channel) = input.target {
+                let slot = match channel {
+                    Channel::Elevator => &mut out.elevator,
+                    Channel::Aileron => &mut out.aileron,
+                    Channel::Rudder => &mut out.rudder,
+                    Channel::Flap => &mut out.flap,
+                    Channel::Throttle => &mut out.throttle,
+                };
+                *slot = input.signal.clone();
+            }
+        }
+        out
+    }
+
     /// Controls = base + every channel's signal at t.
     #[inline]
     pub fn at(&self, base: &Controls, t: f64) -> Controls {
@@ -189,9 +216,6 @@ pub struct Scenario {
     pub initial: Initial,
     /// `[earth]`: the Earth model flown over (default: flat, standard gravity).
     pub earth: Earth,
-    /// `[initial] latitude_deg`/`longitude_deg` on the round models (0 on the flat Earth), rad.
-    pub latitude_rad: f64,
-    pub longitude_rad: f64,
     pub wind: WindField,
     pub simulation: Simulation,
     pub inputs: ChannelInputs,

@@ -11,14 +11,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use toml::Spanned;
-use windaxis_aero::actuator::Channel;
 use windaxis_aero::aircraft::{ChannelLimits, ControlLimits};
 use windaxis_aero::data::{AXIAL, ForceAxes, ModelKind, Variable, coefficient_name};
-use windaxis_aero::model::Controls;
 use windaxis_aero::model_set::SET_NAMES;
-use windaxis_analysis::trim::{TrimTarget, Turn};
-use windaxis_core::attitude::EulerAngles;
-use windaxis_core::earth::Earth;
 use windaxis_core::integrate::adaptive::{AdaptiveError, AdaptiveSettings};
 use windaxis_core::integrate::fixed::{FixedStep, GridError};
 use windaxis_core::wind::WindField;
@@ -29,14 +24,14 @@ use crate::error::{
     At, Context, FileError, Num, NumArray, Str, first_given, join, key_span, name_of, optional,
     rounded, span_of, spelling_list, suggestions,
 };
-use crate::input_kinds::{KindKeys, Target, add_component, validate_kind};
+use crate::initial_file::validate_initial;
+use crate::inputs_file::validate_inputs;
 use crate::outputs::Output;
 use crate::scenario::{
-    Analysis, ChannelInputs, DEFAULT_START_TIME_UNIX_NS, Fit, Initial, Integrator, ModelRun,
-    ModelSet, OutputSettings, Override, Scenario, SignalLimit, Simulation, Stop,
+    Analysis, ChannelInputs, DEFAULT_START_TIME_UNIX_NS, Fit, Integrator, ModelRun, ModelSet,
+    OutputSettings, Override, Scenario, SignalLimit, Simulation, Stop, VehicleKind,
 };
-use crate::signals::Component;
-use crate::units::{DEG_PER_RAD, FOOT_M, KNOT_MPS, RAD_PER_DEG};
+use crate::units::{DEG_PER_RAD, RAD_PER_DEG};
 use crate::wind_file::WindContext;
 use crate::wind_file::WindRaw;
 
@@ -55,8 +50,7 @@ pub const DEFAULT_REFERENCE_LATITUDE_DEG: f64 = 37.4;
 pub const DEFAULT_REFERENCE_LONGITUDE_DEG: f64 = -122.1;
 /// Default `[analysis]` signal.
 pub const DEFAULT_ANALYSIS_SIGNAL: &str = "beta_deg";
-/// Largest accepted |bank| of a trimmed turn, deg (the trim's own limit).
-pub const MAX_TRIM_BANK_DEG: f64 = 80.0;
+pub use crate::initial_file::MAX_TRIM_BANK_DEG;
 
 /// Reads and validates a scenario file and the aircraft file it names. Errors name `path` (or
 /// the aircraft file, for problems inside it).
@@ -86,10 +80,10 @@ struct ScenarioRaw {
     aircraft: Str,
     models: Option<Spanned<ModelsRaw>>,
     earth: Option<Spanned<EarthRaw>>,
-    initial: Spanned<InitialRaw>,
+    initial: Spanned<crate::initial_file::InitialRaw>,
     wind: Option<Spanned<WindRaw>>,
     simulation: Spanned<SimulationRaw>,
-    inputs: Option<Vec<Spanned<InputRaw>>>,
+    inputs: Option<Vec<Spanned<crate::inputs_file::InputRaw>>>,
     controls: Option<Spanned<ControlsRaw>>,
     feedback: Option<Vec<Spanned<crate::feedback_file::BlockRaw>>>,
     stop: Option<Spanned<StopRaw>>,
@@ -117,32 +111,6 @@ struct ModelRaw {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct InitialRaw {
-    mode: Option<Str>,
-    airspeed_mps: Option<Num>,
-    airspeed_fps: Option<Num>,
-    airspeed_kt: Option<Num>,
-    altitude_m: Option<Num>,
-    altitude_ft: Option<Num>,
-    flight_path_deg: Option<Num>,
-    bank_deg: Option<Num>,
-    turn_rate_dps: Option<Num>,
-    heading_deg: Option<Num>,
-    velocity_body_mps: Option<NumArray>,
-    velocity_body_fps: Option<NumArray>,
-    euler_deg: Option<NumArray>,
-    body_rates_dps: Option<NumArray>,
-    elevator_deg: Option<Num>,
-    aileron_deg: Option<Num>,
-    rudder_deg: Option<Num>,
-    flap_deg: Option<Num>,
-    throttle: Option<Num>,
-    latitude_deg: Option<Num>,
-    longitude_deg: Option<Num>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
 pub(crate) struct SimulationRaw {
     duration_s: Num,
     integrator: Option<Str>,
@@ -151,25 +119,6 @@ pub(crate) struct SimulationRaw {
     absolute_tolerance: Option<Num>,
     /// A string or a TOML offset date-time.
     start_time: Option<Spanned<toml::Value>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct InputRaw {
-    channel: Option<Str>,
-    kind: Option<Str>,
-    start_s: Option<Num>,
-    amplitude_deg: Option<Num>,
-    amplitude: Option<Num>,
-    width_s: Option<Num>,
-    unit_s: Option<Num>,
-    duration_s: Option<Num>,
-    frequency_hz: Option<Num>,
-    phase_deg: Option<Num>,
-    start_frequency_hz: Option<Num>,
-    end_frequency_hz: Option<Num>,
-    sweep: Option<Str>,
-    switch: Option<Str>,
 }
 
 #[derive(Deserialize)]
@@ -270,8 +219,12 @@ impl ScenarioRaw {
 
         let models = validate_models(&top, &self.models, force_axes)?;
         let earth = validate_earth(&top, &self.earth)?;
-        let initial = validate_initial(&top, &self.initial)?;
-        let (latitude_rad, longitude_rad) = validate_position(&top, &self.initial, &earth)?;
+        let initial = validate_initial(
+            &top,
+            &self.initial,
+            VehicleKind::AircraftFile(force_axes),
+            &earth,
+        )?;
         let (simulation, grid) = validate_simulation(&top, &self.simulation)?;
         let wind = match &self.wind {
             Some(w) => crate::wind_file::validate_wind(
@@ -281,7 +234,12 @@ impl ScenarioRaw {
             )?,
             None => WindField::Calm,
         };
-        let inputs = validate_inputs(&top, &self.inputs, grid.as_ref())?;
+        let inputs = ChannelInputs::from_inputs(&validate_inputs(
+            &top,
+            &self.inputs,
+            VehicleKind::AircraftFile(force_axes),
+            grid.as_ref(),
+        )?);
         let (control_limits, actuator_time_constant_s) =
             validate_controls(&top, &self.controls, &aircraft.control_limits)?;
         let feedback = crate::feedback_file::validate_feedback(
@@ -289,7 +247,7 @@ impl ScenarioRaw {
             &self.feedback,
             &mut crate::feedback_file::Targets::Channels(&control_limits),
         )?;
-        let stop = validate_stop(&top, &self.stop, SignalsOf::Aircraft(force_axes))?;
+        let stop = validate_stop(&top, &self.stop, VehicleKind::AircraftFile(force_axes))?;
         let output = validate_output(&top, &self.output, dir, &simulation)?;
         let analysis = validate_analysis(&top, &self.analysis, force_axes, &simulation)?;
 
@@ -304,8 +262,6 @@ impl ScenarioRaw {
             models,
             initial,
             earth,
-            latitude_rad,
-            longitude_rad,
             wind,
             simulation,
             inputs,
@@ -546,207 +502,6 @@ fn validate_overrides(
     Ok(out)
 }
 
-// --- [initial] --------------------------------------------------------------------------------
-
-fn validate_initial(top: &At<'_>, raw: &Spanned<InitialRaw>) -> Result<Initial, FileError> {
-    let at = top.child("initial", raw.span());
-    let r = raw.get_ref();
-    let state = match &r.mode {
-        None => false,
-        Some(m) => name_of(&[(false, "trim"), (true, "state")], m, &at, "mode")?,
-    };
-    let trim_keys = [
-        ("airspeed_mps", span_of(&r.airspeed_mps)),
-        ("airspeed_fps", span_of(&r.airspeed_fps)),
-        ("airspeed_kt", span_of(&r.airspeed_kt)),
-        ("flight_path_deg", span_of(&r.flight_path_deg)),
-        ("bank_deg", span_of(&r.bank_deg)),
-        ("turn_rate_dps", span_of(&r.turn_rate_dps)),
-        ("heading_deg", span_of(&r.heading_deg)),
-    ];
-    let state_keys = [
-        ("velocity_body_mps", span_of(&r.velocity_body_mps)),
-        ("velocity_body_fps", span_of(&r.velocity_body_fps)),
-        ("euler_deg", span_of(&r.euler_deg)),
-        ("body_rates_dps", span_of(&r.body_rates_dps)),
-        ("elevator_deg", span_of(&r.elevator_deg)),
-        ("aileron_deg", span_of(&r.aileron_deg)),
-        ("rudder_deg", span_of(&r.rudder_deg)),
-        ("flap_deg", span_of(&r.flap_deg)),
-        ("throttle", span_of(&r.throttle)),
-    ];
-    let altitude = at.required(&[
-        ("altitude_m", &r.altitude_m, 1.0),
-        ("altitude_ft", &r.altitude_ft, FOOT_M),
-    ]);
-    if state {
-        if let Some((key, span)) = first_given(&trim_keys) {
-            return Err(at.err(
-                key,
-                span,
-                format!("`{key}` belongs to mode = \"trim\"; this [initial] has mode = \"state\", which takes `altitude_m`/`altitude_ft`, `velocity_body_mps`/`velocity_body_fps`, `euler_deg`, `body_rates_dps` and control positions"),
-            ));
-        }
-        let altitude_m = altitude?.value;
-        let velocity = at
-            .vector3(
-                &[
-                    ("velocity_body_mps", &r.velocity_body_mps, 1.0),
-                    ("velocity_body_fps", &r.velocity_body_fps, FOOT_M),
-                ],
-                "[u, v, w] (body axes)",
-            )?
-            .ok_or_else(|| {
-                at.missing(
-                    "velocity_body_mps",
-                    &["velocity_body_mps", "velocity_body_fps"],
-                )
-            })?
-            .0;
-        let euler = at.degrees3("euler_deg", &r.euler_deg, "[roll, pitch, yaw]")?;
-        let rates = at.degrees3("body_rates_dps", &r.body_rates_dps, "[p, q, r]")?;
-        let throttle = match &r.throttle {
-            Some(n) => {
-                let v = at.finite("throttle", n)?;
-                if !(0.0..=1.0).contains(&v) {
-                    return Err(at.err(
-                        "throttle",
-                        n.span(),
-                        format!("the throttle is a fraction 0…1, got {v}"),
-                    ));
-                }
-                v
-            }
-            None => 0.0,
-        };
-        let controls = Controls {
-            elevator_rad: optional(&at, "elevator_deg", &r.elevator_deg, RAD_PER_DEG, 0.0)?,
-            aileron_rad: optional(&at, "aileron_deg", &r.aileron_deg, RAD_PER_DEG, 0.0)?,
-            rudder_rad: optional(&at, "rudder_deg", &r.rudder_deg, RAD_PER_DEG, 0.0)?,
-            flap_rad: optional(&at, "flap_deg", &r.flap_deg, RAD_PER_DEG, 0.0)?,
-            throttle,
-        };
-        return Ok(Initial::State {
-            altitude_m,
-            velocity_body_mps: velocity,
-            euler: EulerAngles {
-                roll_rad: euler.x,
-                pitch_rad: euler.y,
-                yaw_rad: euler.z,
-            },
-            body_rates_rps: rates,
-            controls,
-        });
-    }
-    if let Some((key, span)) = first_given(&state_keys) {
-        return Err(at.err(
-            key,
-            span,
-            format!("`{key}` belongs to mode = \"state\"; this [initial] is mode = \"trim\" (the default): add mode = \"state\" to give an explicit state, or remove `{key}`"),
-        ));
-    }
-    let airspeed = at.required(&[
-        ("airspeed_mps", &r.airspeed_mps, 1.0),
-        ("airspeed_fps", &r.airspeed_fps, FOOT_M),
-        ("airspeed_kt", &r.airspeed_kt, KNOT_MPS),
-    ])?;
-    let airspeed_mps = at.positive(&airspeed, "the airspeed")?;
-    let altitude_m = altitude?.value;
-    let flight_path_rad = match &r.flight_path_deg {
-        Some(n) => {
-            let v = at.finite("flight_path_deg", n)?;
-            if v.abs() >= 90.0 {
-                return Err(at.err(
-                    "flight_path_deg",
-                    n.span(),
-                    format!("the flight-path angle must be within (−90°, 90°), got {v}"),
-                ));
-            }
-            v * RAD_PER_DEG
-        }
-        None => 0.0,
-    };
-    let heading_rad = optional(&at, "heading_deg", &r.heading_deg, RAD_PER_DEG, 0.0)?;
-    let turn = match (&r.bank_deg, &r.turn_rate_dps) {
-        (Some(b), Some(t)) => {
-            let (key, span) = if b.span().start > t.span().start {
-                ("bank_deg", b.span())
-            } else {
-                ("turn_rate_dps", t.span())
-            };
-            return Err(at.err(
-                key,
-                span,
-                "both `bank_deg` and `turn_rate_dps` given: a coordinated turn is set by its bank angle or by its turn rate; give one",
-            ));
-        }
-        (Some(b), None) => {
-            let v = at.finite("bank_deg", b)?;
-            if v.abs() >= MAX_TRIM_BANK_DEG {
-                return Err(at.err(
-                    "bank_deg",
-                    b.span(),
-                    format!("|bank| must be below {MAX_TRIM_BANK_DEG}°, got {v}"),
-                ));
-            }
-            Turn::Bank {
-                bank_rad: v * RAD_PER_DEG,
-            }
-        }
-        (None, Some(t)) => Turn::Rate {
-            turn_rate_rps: at.finite("turn_rate_dps", t)? * RAD_PER_DEG,
-        },
-        (None, None) => Turn::Straight,
-    };
-    Ok(Initial::Trim(TrimTarget {
-        airspeed_mps,
-        altitude_m,
-        flight_path_rad,
-        heading_rad,
-        turn,
-    }))
-}
-
-/// `[initial] latitude_deg`/`longitude_deg`: where a run over a round Earth starts (default 0,
-/// 0); refused over the flat Earth, whose map origin is `[output] reference_latitude_deg`.
-fn validate_position(
-    top: &At<'_>,
-    raw: &Spanned<InitialRaw>,
-    earth: &Earth,
-) -> Result<(f64, f64), FileError> {
-    let at = top.child("initial", raw.span());
-    let r = raw.get_ref();
-    if matches!(earth, Earth::Flat(_)) {
-        if let Some((key, span)) = first_given(&[
-            ("latitude_deg", span_of(&r.latitude_deg)),
-            ("longitude_deg", span_of(&r.longitude_deg)),
-        ]) {
-            return Err(at.err(
-                key,
-                span,
-                format!("`{key}` places the start on a round Earth ([earth] model = \"sphere\", \"rotating_sphere\" or \"wgs84\"); over the flat Earth the map's origin is [output] reference_latitude_deg/reference_longitude_deg"),
-            ));
-        }
-        return Ok((0.0, 0.0));
-    }
-    let angle = |key: &'static str, raw: &Option<Num>, limit_deg: f64| {
-        let deg = optional(&at, key, raw, 1.0, 0.0)?;
-        if deg.abs() > limit_deg {
-            let span = span_of(raw).unwrap_or(0..0);
-            return Err(at.err(
-                key,
-                span,
-                format!("within [−{limit_deg}°, {limit_deg}°], got {deg}"),
-            ));
-        }
-        Ok(deg * RAD_PER_DEG)
-    };
-    Ok((
-        angle("latitude_deg", &r.latitude_deg, 90.0)?,
-        angle("longitude_deg", &r.longitude_deg, 180.0)?,
-    ))
-}
-
 // --- [wind] -----------------------------------------------------------------------------------
 
 // --- [simulation] -----------------------------------------------------------------------------
@@ -976,123 +731,6 @@ fn days_from_civil(year: i64, month: i64, day: i64) -> i64 {
 
 // --- [[inputs]] -------------------------------------------------------------------------------
 
-impl InputRaw {
-    fn kind_keys(&self) -> KindKeys<'_> {
-        KindKeys {
-            kind: &self.kind,
-            start_s: &self.start_s,
-            width_s: &self.width_s,
-            unit_s: &self.unit_s,
-            duration_s: &self.duration_s,
-            frequency_hz: &self.frequency_hz,
-            phase_deg: &self.phase_deg,
-            start_frequency_hz: &self.start_frequency_hz,
-            end_frequency_hz: &self.end_frequency_hz,
-            sweep: &self.sweep,
-            switch: &self.switch,
-        }
-    }
-}
-
-fn validate_inputs(
-    top: &At<'_>,
-    raw: &Option<Vec<Spanned<InputRaw>>>,
-    grid: Option<&FixedStep>,
-) -> Result<ChannelInputs, FileError> {
-    let mut inputs = ChannelInputs::default();
-    let Some(raw) = raw else {
-        return Ok(inputs);
-    };
-    for (i, entry) in raw.iter().enumerate() {
-        let at = top.child(&format!("inputs[{i}]"), entry.span());
-        let (channel, component) = validate_input(&at, entry.get_ref(), grid)?;
-        let signal = match channel {
-            Channel::Elevator => &mut inputs.elevator,
-            Channel::Aileron => &mut inputs.aileron,
-            Channel::Rudder => &mut inputs.rudder,
-            Channel::Flap => &mut inputs.flap,
-            Channel::Throttle => &mut inputs.throttle,
-        };
-        let keys = entry.get_ref().kind_keys();
-        add_component(&at, &keys, &channel_target(channel), signal, component)?;
-    }
-    Ok(inputs)
-}
-
-/// What an `[[inputs]]` entry on `channel` drives, for its messages.
-fn channel_target(channel: Channel) -> Target<'static> {
-    Target {
-        key: "channel",
-        name: channel.name(),
-        amplitude_key: amplitude_key(channel),
-    }
-}
-
-fn validate_input(
-    at: &At<'_>,
-    r: &InputRaw,
-    grid: Option<&FixedStep>,
-) -> Result<(Channel, Component), FileError> {
-    let channels = Channel::ALL.map(|c| (c, c.name()));
-    let channel_names: Vec<String> = channels.iter().map(|(_, n)| format!("\"{n}\"")).collect();
-    let channel = match &r.channel {
-        Some(c) => name_of(&channels, c, at, "channel")?,
-        None => {
-            return Err(at.missing("channel", &[]).with_reason(format!(
-                "missing field `channel` (one of {})",
-                channel_names.join(", ")
-            )));
-        }
-    };
-    let target = channel_target(channel);
-    let component = validate_kind(
-        at,
-        &r.kind_keys(),
-        &target,
-        || channel_amplitude(at, r, channel),
-        grid,
-    )?;
-    Ok((channel, component))
-}
-
-fn amplitude_key(channel: Channel) -> &'static str {
-    if channel == Channel::Throttle {
-        "amplitude"
-    } else {
-        "amplitude_deg"
-    }
-}
-
-/// The amplitude in SI: its unit follows the channel.
-fn channel_amplitude(at: &At<'_>, r: &InputRaw, channel: Channel) -> Result<f64, FileError> {
-    let channel_name = channel.name();
-    match (channel, &r.amplitude_deg, &r.amplitude) {
-        (Channel::Throttle, Some(d), _) => Err(at.err(
-            "amplitude_deg",
-            d.span(),
-            "a throttle input takes `amplitude` (a fraction of full throttle), not `amplitude_deg`",
-        )),
-        (_, _, Some(a)) if channel != Channel::Throttle => Err(at.err(
-            "amplitude",
-            a.span(),
-            format!("a {channel_name} input takes `amplitude_deg` (degrees); `amplitude` (a fraction) is for the throttle"),
-        )),
-        (Channel::Throttle, None, Some(a)) => at.finite("amplitude", a),
-        (_, Some(d), None) => at.scaled(
-            "amplitude_deg",
-            d.span(),
-            at.finite("amplitude_deg", d)?,
-            RAD_PER_DEG,
-        ),
-        _ => {
-            let key = amplitude_key(channel);
-            Err(at.missing(key, &[]).with_reason(format!(
-                "missing field `{key}`: a {channel_name} input needs its amplitude"
-            )))
-        }
-    }
-}
-
 // --- [controls] -------------------------------------------------------------------------------
 
 /// Merges one channel's overrides (given in the file's unit, × `factor` to SI) into `limits`.
@@ -1218,18 +856,15 @@ fn signal(at: &At<'_>, key: &str, name: &Str, force_axes: ForceAxes) -> Result<O
     })
 }
 
-/// Whose signals a scenario names: an aircraft file's (with its force axes), or a DAVE-ML
-/// vehicle's, which has those of the rigid body, the air and the wind only.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum SignalsOf {
-    Aircraft(ForceAxes),
-    Daveml,
-}
-
-fn vehicle_signal(at: &At<'_>, key: &str, name: &Str, of: SignalsOf) -> Result<Output, FileError> {
+fn vehicle_signal(
+    at: &At<'_>,
+    key: &str,
+    name: &Str,
+    of: VehicleKind,
+) -> Result<Output, FileError> {
     match of {
-        SignalsOf::Aircraft(force_axes) => signal(at, key, name, force_axes),
-        SignalsOf::Daveml => Output::from_name(name.get_ref(), ForceAxes::Body)
+        VehicleKind::AircraftFile(force_axes) => signal(at, key, name, force_axes),
+        VehicleKind::Daveml => Output::from_name(name.get_ref(), ForceAxes::Body)
             .filter(|o| !o.needs_aircraft())
             .ok_or_else(|| {
                 at.err(
@@ -1249,7 +884,7 @@ fn vehicle_signal(at: &At<'_>, key: &str, name: &Str, of: SignalsOf) -> Result<O
 pub(crate) fn validate_stop(
     top: &At<'_>,
     raw: &Option<Spanned<StopRaw>>,
-    of: SignalsOf,
+    of: VehicleKind,
 ) -> Result<Stop, FileError> {
     let Some(raw) = raw else {
         return Ok(Stop {

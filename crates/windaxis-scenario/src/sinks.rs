@@ -170,7 +170,7 @@ pub fn run_settings(s: &Scenario) -> BTreeMap<String, String> {
     m.insert(
         "initial".into(),
         match &s.initial {
-            Initial::Trim(t) => format!("trim: {:?}", t),
+            Initial::Trim { target, .. } => format!("trim: {:?}", target),
             Initial::State { .. } => "explicit state".into(),
         },
     );

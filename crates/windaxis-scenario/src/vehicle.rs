@@ -149,7 +149,7 @@ pub fn vehicle_from_scenario(s: &Scenario, model: ModelSet) -> Result<Vehicle, V
         .map(|r| r.overrides.clone())
         .unwrap_or_default();
     let reference = match &s.initial {
-        Initial::Trim(t) => Some((t.airspeed_mps, t.altitude_m)),
+        Initial::Trim { target, .. } => Some((target.airspeed_mps, target.altitude_m)),
         Initial::State { .. } => reference_of(&s.aircraft),
     };
     let mut v = build(

@@ -105,14 +105,15 @@ impl WindContext {
     /// The defaults a flat-Earth scenario gives: its initial condition, duration and span.
     pub fn of(initial: &Initial, simulation: &Simulation, span_m: f64) -> Self {
         let (airspeed_mps, altitude_m, heading_rad) = match initial {
-            Initial::Trim(t) => (t.airspeed_mps, t.altitude_m, t.heading_rad),
+            Initial::Trim { target, .. } => {
+                (target.airspeed_mps, target.altitude_m, target.heading_rad)
+            }
             // Relative to the Earth: the air-relative speed depends on the wind being built.
-            Initial::State {
-                altitude_m,
-                velocity_body_mps,
-                euler,
-                ..
-            } => (velocity_body_mps.norm(), *altitude_m, euler.yaw_rad),
+            Initial::State { state, .. } => (
+                state.velocity_body_mps().norm(),
+                state.position.altitude_m,
+                state.euler.yaw_rad,
+            ),
         };
         WindContext {
             duration_s: Some(simulation.duration_s),

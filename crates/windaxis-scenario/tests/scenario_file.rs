@@ -12,8 +12,11 @@ use windaxis_aero::data::{PITCH, ROLL, Variable, YAW};
 use windaxis_aero::model::Controls;
 use windaxis_analysis::trim::{TrimTarget, Turn};
 use windaxis_core::attitude::EulerAngles;
+use windaxis_core::earth::RatesRelativeTo;
+use windaxis_core::earth::geodetic::Geodetic;
 use windaxis_core::integrate::adaptive::AdaptiveSettings;
 use windaxis_core::wind::WindField;
+use windaxis_scenario::initial::{InitialVelocity, StartState};
 use windaxis_scenario::outputs::{CoefficientPart, Output};
 use windaxis_scenario::scenario::{
     DEFAULT_START_TIME_UNIX_NS, Fit, Initial, Integrator, ModelSet, Override, Scenario,
@@ -477,15 +480,19 @@ fn full_scenario_converts_every_table_to_si() {
     // [initial]: knots, feet, degrees.
     assert_eq!(
         s.initial,
-        Initial::Trim(TrimTarget {
-            airspeed_mps: 120.0 * KT,
-            altitude_m: 5000.0 * FT,
-            flight_path_rad: 2.0 * DEG,
-            heading_rad: 90.0 * DEG,
-            turn: Turn::Bank {
-                bank_rad: 30.0 * DEG
-            },
-        })
+        Initial::Trim {
+            latitude_rad: 0.0,
+            longitude_rad: 0.0,
+            target: TrimTarget {
+                airspeed_mps: 120.0 * KT,
+                altitude_m: 5000.0 * FT,
+                flight_path_rad: 2.0 * DEG,
+                heading_rad: 90.0 * DEG,
+                turn: Turn::Bank {
+                    bank_rad: 30.0 * DEG
+                },
+            }
+        }
     );
     // [wind]: from 270° (a west wind) blows towards the east.
     assert_eq!(
@@ -611,13 +618,17 @@ fn minimal_scenario_takes_the_documented_defaults() {
     );
     assert_eq!(
         s.initial,
-        Initial::Trim(TrimTarget {
-            airspeed_mps: 50.0,
-            altitude_m: 1000.0,
-            flight_path_rad: 0.0,
-            heading_rad: 0.0,
-            turn: Turn::Straight,
-        })
+        Initial::Trim {
+            latitude_rad: 0.0,
+            longitude_rad: 0.0,
+            target: TrimTarget {
+                airspeed_mps: 50.0,
+                altitude_m: 1000.0,
+                flight_path_rad: 0.0,
+                heading_rad: 0.0,
+                turn: Turn::Straight,
+            }
+        }
     );
     assert_eq!(s.wind, WindField::Calm);
     assert_eq!(s.simulation.duration_s, 10.0);
@@ -653,14 +664,21 @@ fn state_scenario_with_adaptive_integrator_and_wind_vector() {
     assert_eq!(
         s.initial,
         Initial::State {
-            altitude_m: 1000.0 * FT,
-            velocity_body_mps: Vector3::new(160.0, 0.0, 8.0) * FT,
-            euler: EulerAngles {
-                roll_rad: 10.0 * DEG,
-                pitch_rad: 3.0 * DEG,
-                yaw_rad: 45.0 * DEG
+            state: StartState {
+                position: Geodetic {
+                    latitude_rad: 0.0,
+                    longitude_rad: 0.0,
+                    altitude_m: 1000.0 * FT,
+                },
+                velocity: InitialVelocity::Body(Vector3::new(160.0, 0.0, 8.0) * FT),
+                euler: EulerAngles {
+                    roll_rad: 10.0 * DEG,
+                    pitch_rad: 3.0 * DEG,
+                    yaw_rad: 45.0 * DEG
+                },
+                body_rates_rps: Vector3::new(1.0, -2.0, 3.0) * DEG,
+                rates_relative_to: RatesRelativeTo::Earth,
             },
-            body_rates_rps: Vector3::new(1.0, -2.0, 3.0) * DEG,
             controls: Controls {
                 elevator_rad: -2.0 * DEG,
                 aileron_rad: 0.0,

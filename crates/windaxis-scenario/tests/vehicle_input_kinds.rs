@@ -1,4 +1,4 @@
-//! `[[vehicle.inputs]]` of DAVE-ML vehicle scenarios take every kind `[[inputs]]` does, with the
+//! `[[inputs]]` on DAVE-ML variables take every kind `[[inputs]]` on channels do, with the
 //! same keys and meaning (docs/scenario-format.md): the same entry on a DAVE-ML variable and on
 //! the throttle (whose amplitude, a fraction, is not converted either) gives the same signal;
 //! the values follow the shapes' definitions; the errors name the line and field.
@@ -13,12 +13,13 @@ use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
 
 use windaxis_scenario::daveml_scenario::{DavemlScenario, load_daveml_scenario};
+use windaxis_scenario::scenario::InputTarget;
 use windaxis_scenario::signals::Signal;
 use windaxis_scenario::{FileError, Scenario, parse_scenario};
 
 const DEG: f64 = PI / 180.0;
 
-/// Case 13.1 with `inputs` in place of its `[[vehicle.inputs]]`, written to a scratch file.
+/// Case 13.1 with `inputs` in place of its `[[inputs]]`, written to a scratch file.
 fn vehicle_scenario(name: &str, inputs: &str) -> Option<(PathBuf, String)> {
     let nesc = common::nesc_dir()?;
     let template = std::fs::read_to_string(
@@ -26,7 +27,7 @@ fn vehicle_scenario(name: &str, inputs: &str) -> Option<(PathBuf, String)> {
             .join("../../scenarios/nesc/atmos_13p1_subsonic_altitude_change_f16.toml"),
     )
     .unwrap();
-    let start = template.find("[[vehicle.inputs]]").unwrap();
+    let start = template.find("[[inputs]]").unwrap();
     let end = template.find("[earth]").unwrap();
     let text = format!("{}{inputs}\n{}", &template[..start], &template[end..])
         .replace("\"models/", &format!("\"{}/models/", nesc.display()))
@@ -76,7 +77,7 @@ fn line_of(text: &str, prefix: &str, n: usize) -> usize {
 fn signal_of<'a>(s: &'a DavemlScenario, variable: &str) -> &'a Signal {
     &s.inputs
         .iter()
-        .find(|d| d.variable == variable)
+        .find(|d| d.target == InputTarget::Variable(variable.to_owned()))
         .unwrap_or_else(|| panic!("no input on {variable}"))
         .signal
 }
@@ -105,9 +106,7 @@ fn every_kind_on_a_variable_is_the_kind_on_a_channel() {
     for body in KIND_BODIES {
         let Some(v) = load(
             "kind.toml",
-            &format!(
-                "[[vehicle.inputs]]\nvariable = \"altitudeMslCommand\"\n{body}amplitude = 0.25\n"
-            ),
+            &format!("[[inputs]]\nvariable = \"altitudeMslCommand\"\n{body}amplitude = 0.25\n"),
         ) else {
             return;
         };
@@ -116,7 +115,10 @@ fn every_kind_on_a_variable_is_the_kind_on_a_channel() {
         ))
         .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(v.inputs.len(), 1);
-        assert_eq!(v.inputs[0].variable, "altitudeMslCommand");
+        assert_eq!(
+            v.inputs[0].target,
+            InputTarget::Variable("altitudeMslCommand".to_owned())
+        );
         assert_eq!(v.inputs[0].signal, a.inputs.throttle, "{body}");
     }
 }
@@ -131,9 +133,9 @@ fn sine_and_3211_on_variables_follow_their_definitions() {
     let Some(v) = load(
         "sine_3211.toml",
         &format!(
-            "[[vehicle.inputs]]\nvariable = \"altitudeMslCommand\"\nkind = \"step\"\nstart_s = 5.0\namplitude = 100.0\n\n\
-             [[vehicle.inputs]]\nvariable = \"altitudeMslCommand\"\n{sine}amplitude = 50.0\n\n\
-             [[vehicle.inputs]]\nvariable = \"trueBaseCourseCommand\"\n{doublet3211}amplitude = 2.0\n"
+            "[[inputs]]\nvariable = \"altitudeMslCommand\"\nkind = \"step\"\nstart_s = 5.0\namplitude = 100.0\n\n\
+             [[inputs]]\nvariable = \"altitudeMslCommand\"\n{sine}amplitude = 50.0\n\n\
+             [[inputs]]\nvariable = \"trueBaseCourseCommand\"\n{doublet3211}amplitude = 2.0\n"
         ),
     ) else {
         return;
@@ -188,7 +190,7 @@ fn sine_and_3211_on_variables_follow_their_definitions() {
     }
 }
 
-const SINE: &str = "[[vehicle.inputs]]\nvariable = \"altitudeMslCommand\"\nkind = \"step\"\nstart_s = 5.0\namplitude = 100.0\n\n[[vehicle.inputs]]\nvariable = \"altitudeMslCommand\"\nkind = \"sine\"\nstart_s = 20.0\nfrequency_hz = 0.1\namplitude = 50.0\n";
+const SINE: &str = "[[inputs]]\nvariable = \"altitudeMslCommand\"\nkind = \"step\"\nstart_s = 5.0\namplitude = 100.0\n\n[[inputs]]\nvariable = \"altitudeMslCommand\"\nkind = \"sine\"\nstart_s = 20.0\nfrequency_hz = 0.1\namplitude = 50.0\n";
 
 /// Bad entries: FILE:LINE:COL: FIELD: REASON at the key (or the entry's header when a key is
 /// missing), with the reasons of `[[inputs]]` (`variable` for `channel`).
@@ -208,11 +210,7 @@ fn bad_vehicle_inputs_name_the_line_and_field() {
     assert_eq!(
         (e.line, e.column, e.field.as_str()),
         // At the value, after `width_s = `.
-        (
-            line_of(&text, "width_s", 0),
-            11,
-            "vehicle.inputs[1].width_s"
-        )
+        (line_of(&text, "width_s", 0), 11, "inputs[1].width_s")
     );
     assert_eq!(
         e.reason,
@@ -233,10 +231,7 @@ fn bad_vehicle_inputs_name_the_line_and_field() {
     .unwrap();
     assert_eq!(
         (e.line, e.field.as_str()),
-        (
-            line_of(&text, "[[vehicle.inputs]]", 1),
-            "vehicle.inputs[1].frequency_hz"
-        )
+        (line_of(&text, "[[inputs]]", 1), "inputs[1].frequency_hz")
     );
     assert_eq!(
         e.reason,
@@ -249,18 +244,15 @@ fn bad_vehicle_inputs_name_the_line_and_field() {
         &SINE.replace("start_s = 20.0\n", "start_s = 20.0025\n"),
     )
     .unwrap();
-    let header = line_of(&text, "[[vehicle.inputs]]", 1);
+    let header = line_of(&text, "[[inputs]]", 1);
     assert_eq!(
         (e.line, e.field.as_str()),
-        (
-            line_of(&text, "start_s = 20.0025", 0),
-            "vehicle.inputs[1].start_s"
-        )
+        (line_of(&text, "start_s = 20.0025", 0), "inputs[1].start_s")
     );
     assert_eq!(
         e.reason,
         format!(
-            "the sine on altitudeMslCommand of vehicle.inputs[1] (line {header}) switches at t = 20.0025 s, which is not on the 0.005 s step grid of integrator = \"rk4\"; nearest valid times are 20 s and 20.005 s"
+            "the sine on altitudeMslCommand of inputs[1] (line {header}) switches at t = 20.0025 s, which is not on the 0.005 s step grid of integrator = \"rk4\"; nearest valid times are 20 s and 20.005 s"
         )
     );
 
@@ -272,10 +264,7 @@ fn bad_vehicle_inputs_name_the_line_and_field() {
     .unwrap();
     assert_eq!(
         (e.line, e.field.as_str()),
-        (
-            line_of(&text, "kind = \"square\"", 0),
-            "vehicle.inputs[1].kind"
-        )
+        (line_of(&text, "kind = \"square\"", 0), "inputs[1].kind")
     );
     assert_eq!(
         e.reason,
@@ -288,6 +277,6 @@ fn bad_vehicle_inputs_name_the_line_and_field() {
         &SINE.replace("amplitude = 50.0\n", ""),
     )
     .unwrap();
-    assert_eq!(e.field, "vehicle.inputs[1].amplitude");
+    assert_eq!(e.field, "inputs[1].amplitude");
     assert!(e.reason.starts_with("missing field `amplitude`"), "{e}");
 }
