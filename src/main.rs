@@ -251,24 +251,26 @@ pub struct Failure {
 }
 
 impl Failure {
-    pub fn input(message: impl Into<String>) -> Self {
+    /// The input is at fault (exit 2): `message` is what is wrong with it, or its error.
+    pub fn input(message: impl std::fmt::Display) -> Self {
         Failure {
             code: 2,
-            message: message.into(),
+            message: message.to_string(),
         }
     }
-    pub fn run(message: impl Into<String>) -> Self {
+    /// The computation failed (exit 1).
+    pub fn run(message: impl std::fmt::Display) -> Self {
         Failure {
             code: 1,
-            message: message.into(),
+            message: message.to_string(),
         }
     }
     /// A library error: exit 2 when the input is at fault, 1 when the computation failed.
     pub fn of(error: impl std::fmt::Display, bad_input: bool) -> Self {
         if bad_input {
-            Failure::input(error.to_string())
+            Failure::input(error)
         } else {
-            Failure::run(error.to_string())
+            Failure::run(error)
         }
     }
 }

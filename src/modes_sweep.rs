@@ -132,7 +132,7 @@ pub fn csv(sweeps: &[Sweep], points: &[Point]) -> String {
             match result {
                 Err(e) => {
                     row.push("false".into());
-                    row.push(format!("\"{}\"", e.replace('"', "\"\"")));
+                    row.push(format!("\"{}\"", e.to_string().replace('"', "\"\"")));
                     row.resize(width, String::new());
                 }
                 Ok(m) => {

@@ -439,7 +439,7 @@ impl Model {
             match s.slot {
                 Some(slot) => match self.to_var_units(s, slot, s.value) {
                     Ok((v, _)) => ws.set(slot, v),
-                    Err(p) => problems.push(p),
+                    Err(p) => problems.push(p.to_string()),
                 },
                 None => problems.push(format!("check input {:?} matches no variable", s.signal)),
             }
@@ -459,7 +459,7 @@ impl Model {
                         actual: ws.get(slot),
                         tolerance: s.tolerance.map(|t| t * k),
                     }),
-                    Err(p) => problems.push(p),
+                    Err(p) => problems.push(p.to_string()),
                 }
             }
             out
@@ -475,7 +475,12 @@ impl Model {
     }
 
     /// Convert a check signal value to the variable's units; also returns the scale factor.
-    fn to_var_units(&self, s: &CheckSignal, slot: usize, v: f64) -> Result<(f64, f64), String> {
+    fn to_var_units(
+        &self,
+        s: &CheckSignal,
+        slot: usize,
+        v: f64,
+    ) -> Result<(f64, f64), UnconvertibleUnits> {
         let var_units = &self.vars[slot].units;
         let Some(su) = s.units.as_deref() else {
             return Ok((v, 1.0));
@@ -485,11 +490,11 @@ impl Model {
         }
         match (units::to_si(su), units::to_si(var_units)) {
             (Some((ks, os)), Some((kv, ov))) => Ok((((v * ks + os) - ov) / kv, ks / kv)),
-            _ => Err(format!(
-                "signal {:?} is in {su:?} but the variable is in {var_units:?}, and the units \
-                 cannot be converted",
-                s.signal
-            )),
+            _ => Err(UnconvertibleUnits {
+                signal: s.signal.clone(),
+                signal_units: su.to_owned(),
+                variable_units: var_units.clone(),
+            }),
         }
     }
 
@@ -498,6 +503,18 @@ impl Model {
     pub fn warnings(&self) -> &[String] {
         &self.warnings
     }
+}
+
+/// A check-case signal whose units the variable's cannot be converted from (a problem of the
+/// check case, reported in its outcome).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "signal {signal:?} is in {signal_units:?} but the variable is in {variable_units:?}, and the units cannot be converted"
+)]
+struct UnconvertibleUnits {
+    signal: String,
+    signal_units: String,
+    variable_units: String,
 }
 
 #[cfg(test)]

@@ -249,22 +249,33 @@ pub(crate) fn text_of(node: Node) -> String {
     s
 }
 
+/// Why a text is not a strict number (the reason inside a [`DavemlError::BadNumber`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub(crate) enum NumberError {
+    #[error("empty")]
+    Empty,
+    #[error("not a decimal number")]
+    NotDecimal,
+    #[error("not finite")]
+    NotFinite,
+}
+
 /// Strict number: a decimal floating-point literal, finite.
-pub(crate) fn parse_f64_strict(text: &str) -> Result<f64, String> {
+pub(crate) fn parse_f64_strict(text: &str) -> Result<f64, NumberError> {
     let t = text.trim();
     if t.is_empty() {
-        return Err("empty".into());
+        return Err(NumberError::Empty);
     }
     // Rust accepts "inf", "NaN", "infinity"; S-119 data must be finite numbers.
     if !t
         .bytes()
         .all(|b| b.is_ascii_digit() || matches!(b, b'.' | b'-' | b'+' | b'e' | b'E'))
     {
-        return Err("not a decimal number".into());
+        return Err(NumberError::NotDecimal);
     }
-    let v: f64 = t.parse().map_err(|_| "not a decimal number".to_string())?;
+    let v: f64 = t.parse().map_err(|_| NumberError::NotDecimal)?;
     if !v.is_finite() {
-        return Err("not finite".into());
+        return Err(NumberError::NotFinite);
     }
     Ok(v)
 }

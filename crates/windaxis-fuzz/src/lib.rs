@@ -109,7 +109,7 @@ fn merge(text: &str) {
         .map(|(i, t)| (format!("shard{i}.csv"), (*t).to_owned()))
         .collect();
     let _ = merge_tables(&tables);
-    let identities: Result<Vec<CampaignIdentity>, String> = parts
+    let identities: Result<Vec<CampaignIdentity>, _> = parts
         .iter()
         .step_by(2)
         .map(|t| CampaignIdentity::parse(t, "fuzz.campaign.toml"))

@@ -27,8 +27,26 @@ pub struct FileSummary {
     pub metadata: Vec<String>,
 }
 
+/// Why bytes are not a complete, valid MCAP file.
+#[derive(Debug, thiserror::Error)]
+pub enum VerifyError {
+    /// A CRC, a record or the file's structure (the reader's error).
+    #[error("MCAP read error: {0}")]
+    Read(mcap::McapError),
+    #[error("bad record: {0}")]
+    Record(mcap::McapError),
+    /// The messages or the summary section do not decode.
+    #[error("{0}")]
+    Decode(mcap::McapError),
+    #[error("no records")]
+    NoRecords,
+    /// An interrupted write (the summary is written last).
+    #[error("no summary section")]
+    NoSummary,
+}
+
 /// Verifies the CRCs and structure of an MCAP file's bytes and summarises it.
-pub fn verify(bytes: &[u8]) -> Result<FileSummary, String> {
+pub fn verify(bytes: &[u8]) -> Result<FileSummary, VerifyError> {
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_validate_chunk_crcs(true)
@@ -39,7 +57,7 @@ pub fn verify(bytes: &[u8]) -> Result<FileSummary, String> {
     let mut pos = 0;
     let mut record_count = 0usize;
     while let Some(event) = reader.next_event() {
-        match event.map_err(|e| format!("MCAP read error: {e}"))? {
+        match event.map_err(VerifyError::Read)? {
             LinearReadEvent::ReadRequest(need) => {
                 let n = need.min(bytes.len() - pos);
                 reader.insert(n).copy_from_slice(&bytes[pos..pos + n]);
@@ -47,17 +65,17 @@ pub fn verify(bytes: &[u8]) -> Result<FileSummary, String> {
                 pos += n;
             }
             LinearReadEvent::Record { opcode, data } => {
-                mcap::parse_record(opcode, data).map_err(|e| format!("bad record: {e}"))?;
+                mcap::parse_record(opcode, data).map_err(VerifyError::Record)?;
                 record_count += 1;
             }
         }
     }
     if record_count == 0 {
-        return Err("no records".into());
+        return Err(VerifyError::NoRecords);
     }
     let mut summary = FileSummary::default();
-    for m in mcap::MessageStream::new(bytes).map_err(|e| e.to_string())? {
-        let m = m.map_err(|e| e.to_string())?;
+    for m in mcap::MessageStream::new(bytes).map_err(VerifyError::Decode)? {
+        let m = m.map_err(VerifyError::Decode)?;
         let c = summary
             .channels
             .entry(m.channel.topic.clone())
@@ -79,8 +97,8 @@ pub fn verify(bytes: &[u8]) -> Result<FileSummary, String> {
         c.last_log_time_ns = m.log_time;
     }
     let parsed = mcap::Summary::read(bytes)
-        .map_err(|e| e.to_string())?
-        .ok_or("no summary section")?;
+        .map_err(VerifyError::Decode)?
+        .ok_or(VerifyError::NoSummary)?;
     for a in &parsed.attachment_indexes {
         summary.attachments.push(a.name.clone());
     }

@@ -13,6 +13,7 @@
 use windaxis_aero::data::{AXIAL, ForceAxes, ModelKind, Variable, coefficient_name};
 use windaxis_analysis::trim::Turn;
 use windaxis_core::integrate::FixedStep;
+use windaxis_core::integrate::fixed::GridError;
 use windaxis_core::mass::MassProperties;
 
 use crate::aircraft_file::{TERM_KEYS, TermUnit};
@@ -50,13 +51,42 @@ pub struct FieldPath {
     pub field: Field,
 }
 
-fn bad(path: &str, why: &str) -> String {
-    format!("`{path}`: {why}; accepted field paths: {ACCEPTED}")
+/// Why a field path cannot be varied, or not to a value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FieldPathError {
+    /// The path names no field a sweep may vary (in this scenario).
+    #[error("`{path}`: {reason}; accepted field paths: {ACCEPTED}")]
+    Unknown { path: String, reason: String },
+    /// An `initial.*` path on a scenario that does not start from a trim.
+    #[error("{path}: the scenario's [initial] is not a trim target")]
+    NotTrimmed { path: String },
+    /// The value is not one the field may take.
+    #[error("{path} = {value}: {reason}")]
+    Value {
+        path: String,
+        value: f64,
+        reason: String,
+    },
+    /// A duration that is not a whole number of RK4 steps.
+    #[error("{path} = {value} (step {step_s} s): {source}")]
+    Step {
+        path: String,
+        value: f64,
+        step_s: f64,
+        source: GridError,
+    },
+}
+
+fn bad(path: &str, why: &str) -> FieldPathError {
+    FieldPathError::Unknown {
+        path: path.to_owned(),
+        reason: why.to_owned(),
+    }
 }
 
 /// Parses `path` and checks it against the scenario (its aircraft's force axes, its models, its
 /// initial mode).
-pub fn parse(path: &str, s: &Scenario) -> Result<FieldPath, String> {
+pub fn parse(path: &str, s: &Scenario) -> Result<FieldPath, FieldPathError> {
     let segments: Vec<&str> = path.split('.').collect();
     let trim = matches!(s.initial, Initial::Trim { .. });
     let field = match segments.as_slice() {
@@ -145,36 +175,39 @@ pub fn parse(path: &str, s: &Scenario) -> Result<FieldPath, String> {
 }
 
 /// A copy of `s` with the field of `path` set to `value` (SI, or the unit of the term key).
-pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, String> {
+pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, FieldPathError> {
     let p = &path.text;
+    let invalid = |reason: &str| FieldPathError::Value {
+        path: p.clone(),
+        value,
+        reason: reason.to_owned(),
+    };
     if !value.is_finite() {
-        return Err(format!("{p} = {value}: not a finite number"));
+        return Err(invalid("not a finite number"));
     }
     let mut out = s.clone();
     let target = out.initial.trim_target_mut();
-    let need_trim = || format!("{p}: the scenario's [initial] is not a trim target");
+    let need_trim = || FieldPathError::NotTrimmed { path: p.clone() };
     match &path.field {
         Field::Airspeed => {
             if value <= 0.0 {
-                return Err(format!("{p} = {value}: the airspeed must be > 0"));
+                return Err(invalid("the airspeed must be > 0"));
             }
             target.ok_or_else(need_trim)?.airspeed_mps = value;
         }
         Field::Altitude => target.ok_or_else(need_trim)?.altitude_m = value,
         Field::FlightPath => {
             if value.abs() >= 90.0 {
-                return Err(format!(
-                    "{p} = {value}: the flight-path angle must be within (−90°, 90°)"
-                ));
+                return Err(invalid("the flight-path angle must be within (−90°, 90°)"));
             }
             target.ok_or_else(need_trim)?.flight_path_rad = value.to_radians();
         }
         Field::Bank => {
             if value.abs() >= crate::scenario_file::MAX_TRIM_BANK_DEG {
-                return Err(format!(
-                    "{p} = {value}: |bank| must be below {}°",
+                return Err(invalid(&format!(
+                    "|bank| must be below {}°",
                     crate::scenario_file::MAX_TRIM_BANK_DEG
-                ));
+                )));
             }
             target.ok_or_else(need_trim)?.turn = Turn::Bank {
                 bank_rad: value.to_radians(),
@@ -188,17 +221,21 @@ pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, Str
         Field::Heading => target.ok_or_else(need_trim)?.heading_rad = value.to_radians(),
         Field::Duration => {
             if value <= 0.0 {
-                return Err(format!("{p} = {value}: the duration must be > 0"));
+                return Err(invalid("the duration must be > 0"));
             }
             if let Integrator::Rk4 { step_s } = s.simulation.integrator {
-                FixedStep::new(0.0, step_s, value)
-                    .map_err(|e| format!("{p} = {value} (step {step_s} s): {e}"))?;
+                FixedStep::new(0.0, step_s, value).map_err(|source| FieldPathError::Step {
+                    path: p.clone(),
+                    value,
+                    step_s,
+                    source,
+                })?;
             }
             out.simulation.duration_s = value;
             out.wind = out
                 .wind
                 .covering(value)
-                .map_err(|e| format!("{p} = {value}: turbulence: {e}"))?;
+                .map_err(|e| invalid(&format!("turbulence: {e}")))?;
             // Keep the analysis window inside the run.
             let (w0, w1) = out.analysis.window_s;
             if w1 > value {
@@ -232,11 +269,11 @@ pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, Str
         }
         Field::Mass => {
             out.aircraft.mass = MassProperties::new(value, *s.aircraft.mass.components())
-                .map_err(|e| format!("{p} = {value}: {e}"))?;
+                .map_err(|e| invalid(&e.to_string()))?;
         }
         Field::Span => {
             if value <= 0.0 {
-                return Err(format!("{p} = {value}: the span must be > 0"));
+                return Err(invalid("the span must be > 0"));
             }
             out.aircraft.geometry.span_m = value;
         }

@@ -55,6 +55,6 @@ pub use aircraft_file::{
 pub use error::FileError;
 pub use scenario::Scenario;
 pub use scenario_file::{
-    SCENARIO_SCHEMA_VERSION, load_scenario, parse_scenario, parse_utc_time_ns,
+    SCENARIO_SCHEMA_VERSION, UtcTimeError, load_scenario, parse_scenario, parse_utc_time_ns,
 };
 pub use write::write_aircraft;

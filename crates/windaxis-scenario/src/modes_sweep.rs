@@ -13,7 +13,7 @@ use windaxis_analysis::modes::{ModeKind, candidate};
 
 use crate::Scenario;
 use crate::campaign::Campaign;
-use crate::field_path;
+use crate::field_path::{self, FieldPathError};
 use crate::modes::{Analysis, analyse_at, scenario_target};
 use crate::vehicle::vehicle_from_scenario;
 
@@ -70,7 +70,24 @@ pub struct PointModel {
 pub struct Point {
     pub index: usize,
     pub values: Vec<f64>,
-    pub models: Vec<(&'static str, Result<PointModel, String>)>,
+    pub models: Vec<(&'static str, Result<PointModel, PointError>)>,
+}
+
+/// Why a point of the sweep has no modes for a model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PointError {
+    /// A swept value the field cannot take.
+    #[error(transparent)]
+    Field(#[from] FieldPathError),
+    /// The scenario starts from an explicit state and its aircraft states no reference
+    /// condition.
+    #[error("no trim condition")]
+    NoTrim,
+    /// The vehicle could not be built, trimmed or analysed there: the error's message.
+    #[error("{0}")]
+    Model(String),
+    #[error("panicked")]
+    Panicked,
 }
 
 impl PointModel {
@@ -109,10 +126,11 @@ fn point_model(a: &Analysis) -> PointModel {
     }
 }
 
-fn evaluate(s: &Scenario, choice: ModelSet) -> Result<PointModel, String> {
-    let target = scenario_target(s).ok_or("no trim condition")?;
-    let vehicle = vehicle_from_scenario(s, choice).map_err(|e| e.to_string())?;
-    let analysis = analyse_at(vehicle, &target, choice).map_err(|e| e.to_string())?;
+fn evaluate(s: &Scenario, choice: ModelSet) -> Result<PointModel, PointError> {
+    let target = scenario_target(s).ok_or(PointError::NoTrim)?;
+    let vehicle = vehicle_from_scenario(s, choice).map_err(|e| PointError::Model(e.to_string()))?;
+    let analysis =
+        analyse_at(vehicle, &target, choice).map_err(|e| PointError::Model(e.to_string()))?;
     Ok(point_model(&analysis))
 }
 
@@ -139,11 +157,11 @@ pub fn compute(base: &Scenario, campaign: &Campaign, choices: &[ModelSet]) -> Ve
                 .map(|&c| {
                     let name = c.name();
                     let result = match &failed {
-                        Some(e) => Err(e.clone()),
+                        Some(e) => Err(PointError::Field(e.clone())),
                         None => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                             evaluate(&s, c)
                         }))
-                        .unwrap_or_else(|_| Err("panicked".into())),
+                        .unwrap_or(Err(PointError::Panicked)),
                     };
                     (name, result)
                 })

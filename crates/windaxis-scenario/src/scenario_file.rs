@@ -618,11 +618,16 @@ pub(crate) fn validate_simulation(
     ))
 }
 
+/// Why a `start_time` is not an RFC 3339 UTC time (the reason, for the error at its key).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct UtcTimeError(pub String);
+
 /// Parses an RFC 3339 UTC time `YYYY-MM-DDTHH:MM:SS[.fraction]Z` (upper-case `T` and `Z`; at
 /// most 9 fractional digits) into nanoseconds since 1970-01-01T00:00:00Z, proleptic Gregorian
 /// calendar, no leap seconds (Unix time). Other offsets, invalid dates, leap seconds (`:60`) and
 /// times outside 1970 … 2554 (the range of u64 nanoseconds) are errors.
-pub fn parse_utc_time_ns(text: &str) -> Result<u64, String> {
+pub fn parse_utc_time_ns(text: &str) -> Result<u64, UtcTimeError> {
     const FORMAT: &str =
         "expected YYYY-MM-DDTHH:MM:SS[.fraction]Z (RFC 3339 in UTC), e.g. 2000-01-01T12:00:00Z";
     let b = text.as_bytes();
@@ -634,9 +639,9 @@ pub fn parse_utc_time_ns(text: &str) -> Result<u64, String> {
     };
     let separators = [(4, b'-'), (7, b'-'), (10, b'T'), (13, b':'), (16, b':')];
     if b.len() < 19 || separators.iter().any(|&(i, c)| b[i] != c) {
-        return Err(FORMAT.to_owned());
+        return Err(UtcTimeError(FORMAT.to_owned()));
     }
-    let field = |r: Range<usize>| digits(r).ok_or_else(|| FORMAT.to_owned());
+    let field = |r: Range<usize>| digits(r).ok_or_else(|| UtcTimeError(FORMAT.to_owned()));
     let (year, month, day) = (field(0..4)?, field(5..7)?, field(8..10)?);
     let (hour, minute, second) = (field(11..13)?, field(14..16)?, field(17..19)?);
     let mut i = 19;
@@ -649,28 +654,35 @@ pub fn parse_utc_time_ns(text: &str) -> Result<u64, String> {
         }
         let n = i - start;
         if n == 0 {
-            return Err(format!("a `.` must be followed by digits; {FORMAT}"));
+            return Err(UtcTimeError(format!(
+                "a `.` must be followed by digits; {FORMAT}"
+            )));
         }
         if n > 9 {
-            return Err(format!(
+            return Err(UtcTimeError(format!(
                 "at most 9 fractional digits (nanoseconds), got {n}"
-            ));
+            )));
         }
-        nanos = digits(start..i).ok_or_else(|| FORMAT.to_owned())? * 10i64.pow((9 - n) as u32);
+        nanos = digits(start..i).ok_or_else(|| UtcTimeError(FORMAT.to_owned()))?
+            * 10i64.pow((9 - n) as u32);
     }
     // Everything before `i` is ASCII, so this slice is on a character boundary.
     match &text[i..] {
         "Z" => {}
-        "" => return Err("no time zone: end the time with `Z` (UTC)".to_owned()),
-        offset if offset.starts_with(['+', '-']) => {
-            return Err(format!(
-                "only UTC (`Z`) is accepted, not the offset `{offset}`: convert the time to UTC"
+        "" => {
+            return Err(UtcTimeError(
+                "no time zone: end the time with `Z` (UTC)".to_owned(),
             ));
         }
-        _ => return Err(FORMAT.to_owned()),
+        offset if offset.starts_with(['+', '-']) => {
+            return Err(UtcTimeError(format!(
+                "only UTC (`Z`) is accepted, not the offset `{offset}`: convert the time to UTC"
+            )));
+        }
+        _ => return Err(UtcTimeError(FORMAT.to_owned())),
     }
     if !(1..=12).contains(&month) {
-        return Err(format!("month {month:02} does not exist"));
+        return Err(UtcTimeError(format!("month {month:02} does not exist")));
     }
     let leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
     let month_days = [
@@ -688,32 +700,36 @@ pub fn parse_utc_time_ns(text: &str) -> Result<u64, String> {
         31,
     ];
     if !(1..=month_days[(month - 1) as usize]).contains(&day) {
-        return Err(format!(
+        return Err(UtcTimeError(format!(
             "{year:04}-{month:02} has no day {day:02}{}",
             if month == 2 && day == 29 {
                 format!(" ({year} is not a leap year)")
             } else {
                 String::new()
             }
-        ));
+        )));
     }
     if hour > 23 || minute > 59 {
-        return Err(format!("{hour:02}:{minute:02} is not a time of day"));
+        return Err(UtcTimeError(format!(
+            "{hour:02}:{minute:02} is not a time of day"
+        )));
     }
     if second == 60 {
-        return Err("a leap second (:60) has no Unix time; use :59 or the next minute".to_owned());
+        return Err(UtcTimeError(
+            "a leap second (:60) has no Unix time; use :59 or the next minute".to_owned(),
+        ));
     }
     if second > 59 {
-        return Err(format!("second {second} does not exist"));
+        return Err(UtcTimeError(format!("second {second} does not exist")));
     }
     if year < 1970 {
-        return Err("times before 1970-01-01T00:00:00Z are not representable (Unix time in unsigned nanoseconds)".to_owned());
+        return Err(UtcTimeError("times before 1970-01-01T00:00:00Z are not representable (Unix time in unsigned nanoseconds)".to_owned()));
     }
     let seconds = days_from_civil(year, month, day) * 86_400 + hour * 3600 + minute * 60 + second;
     let ns = i128::from(seconds) * 1_000_000_000 + i128::from(nanos);
     u64::try_from(ns).map_err(|_| {
-        "after 2554-07-21T23:34:33.709551615Z: not representable in unsigned 64-bit nanoseconds"
-            .to_owned()
+        UtcTimeError("after 2554-07-21T23:34:33.709551615Z: not representable in unsigned 64-bit nanoseconds"
+            .to_owned())
     })
 }
 

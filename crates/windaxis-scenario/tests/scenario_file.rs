@@ -1029,7 +1029,7 @@ fn bad_start_times_are_rejected_with_a_reason() {
     ] {
         match parse_utc_time_ns(text) {
             Ok(ns) => panic!("{text}: accepted as {ns}"),
-            Err(e) => assert!(e.contains(reason), "{text}: {e}"),
+            Err(e) => assert!(e.0.contains(reason), "{text}: {e}"),
         }
     }
 }

@@ -83,7 +83,7 @@ pub fn parse(text: &str, file: &str, s: &Scenario) -> Result<SweepFile, FileErro
         ));
     }
     let path_of = |at: &At<'_>, p: &Str| {
-        field_path::parse(p.get_ref(), s).map_err(|e| at.err("path", p.span(), e))
+        field_path::parse(p.get_ref(), s).map_err(|e| at.err("path", p.span(), e.to_string()))
     };
     let mut out = SweepFile::default();
     for (i, sw) in raw.sweep.iter().flatten().enumerate() {
@@ -96,7 +96,7 @@ pub fn parse(text: &str, file: &str, s: &Scenario) -> Result<SweepFile, FileErro
             .ok_or_else(|| at.err("points", r.points.span(), "must be an integer ≥ 1"))?;
         let (min, max) = (at.finite("min", &r.min)?, at.finite("max", &r.max)?);
         out.sweeps
-            .push(Sweep::new(path, min, max, points, s).map_err(|e| at.err_here(e))?);
+            .push(Sweep::new(path, min, max, points, s).map_err(|e| at.err_here(e.to_string()))?);
     }
     if let Some(mc) = &raw.monte_carlo {
         let at = top.child("monte_carlo", mc.span());
@@ -122,7 +122,7 @@ pub fn parse(text: &str, file: &str, s: &Scenario) -> Result<SweepFile, FileErro
         let (mut signals, mut modes) = (Vec::new(), Vec::new());
         for (i, spec) in specs.iter().enumerate() {
             match parse_metric(spec.get_ref(), axes)
-                .map_err(|e| top.err(&format!("metrics[{i}]"), spec.span(), e))?
+                .map_err(|e| top.err(&format!("metrics[{i}]"), spec.span(), e.to_string()))?
             {
                 super::AnyMetric::Signal(m) => signals.push(m),
                 super::AnyMetric::Mode(m) => modes.push(m),
@@ -169,6 +169,6 @@ fn vary_entry(
             ));
         }
     }
-    .map_err(|e| at.err_here(e))?;
-    Vary::new(path, distribution, s).map_err(|e| at.err_here(e))
+    .map_err(|e| at.err_here(e.to_string()))?;
+    Vary::new(path, distribution, s).map_err(|e| at.err_here(e.to_string()))
 }

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::{Campaign, Shard};
+use super::{Campaign, CampaignError, Shard};
 use crate::scenario::Scenario;
 
 /// The schema of the identity file.
@@ -100,17 +100,20 @@ impl CampaignIdentity {
         )
     }
 
-    pub fn parse(text: &str, file: &str) -> Result<CampaignIdentity, String> {
-        let id: CampaignIdentity =
-            toml::from_str(text).map_err(|e| format!("{file}: not a campaign identity: {e}"))?;
+    pub fn parse(text: &str, file: &str) -> Result<CampaignIdentity, CampaignError> {
+        let id: CampaignIdentity = toml::from_str(text).map_err(|e| {
+            CampaignError::table(file, None, format!("not a campaign identity: {e}"))
+        })?;
         if id.schema != IDENTITY_SCHEMA {
-            return Err(format!(
-                "{file}: schema `{}`, expected `{IDENTITY_SCHEMA}`",
-                id.schema
+            return Err(CampaignError::table(
+                file,
+                None,
+                format!("schema `{}`, expected `{IDENTITY_SCHEMA}`", id.schema),
             ));
         }
-        id.shard_k_n()
-            .ok_or_else(|| format!("{file}: shard `{}` is not K/N", id.shard))?;
+        id.shard_k_n().ok_or_else(|| {
+            CampaignError::table(file, None, format!("shard `{}` is not K/N", id.shard))
+        })?;
         Ok(id)
     }
 
@@ -164,23 +167,26 @@ pub struct ShardTable<'a> {
 
 /// Checks that `tables` are the shards of one campaign, each exactly once and complete (every
 /// run of the shard, with every model); returns the identity of the merged (unsharded) table.
-pub fn check_merge(tables: &[ShardTable<'_>]) -> Result<CampaignIdentity, String> {
-    let first = tables.first().ok_or("no tables to merge")?;
+pub fn check_merge(tables: &[ShardTable<'_>]) -> Result<CampaignIdentity, CampaignError> {
+    let first = tables
+        .first()
+        .ok_or_else(|| CampaignError::Shards("no tables to merge".into()))?;
     let mut seen: BTreeMap<usize, &str> = BTreeMap::new();
     let models = first.identity.models.split(',').count();
     for t in tables {
         if let Some(why) = first.identity.difference(t.identity) {
-            return Err(format!(
-                "{}: not a shard of the campaign of {}: {why}",
-                t.name, first.name
+            return Err(CampaignError::table(
+                t.name,
+                None,
+                format!("not a shard of the campaign of {}: {why}", first.name),
             ));
         }
         let (k, n) = t.identity.shard_k_n().expect("checked when parsed");
         if let Some(other) = seen.insert(k, t.name) {
-            return Err(format!(
+            return Err(CampaignError::Shards(format!(
                 "shard {k}/{n} is given twice ({other} and {})",
                 t.name
-            ));
+            )));
         }
         // Rows per run in this table.
         let mut rows: BTreeMap<usize, usize> = BTreeMap::new();
@@ -190,14 +196,16 @@ pub fn check_merge(tables: &[ShardTable<'_>]) -> Result<CampaignIdentity, String
                 .next()
                 .and_then(|r| r.parse::<usize>().ok())
                 .ok_or_else(|| {
-                    format!("{}:{}: the first column is not a run index", t.name, i + 1)
+                    CampaignError::table(t.name, Some(i + 1), "the first column is not a run index")
                 })?;
             if run % n != k - 1 || run >= t.identity.runs {
-                return Err(format!(
-                    "{}:{}: run {run} is not a run of shard {k}/{n} of {} runs",
+                return Err(CampaignError::table(
                     t.name,
-                    i + 1,
-                    t.identity.runs
+                    Some(i + 1),
+                    format!(
+                        "run {run} is not a run of shard {k}/{n} of {} runs",
+                        t.identity.runs
+                    ),
                 ));
             }
             *rows.entry(run).or_default() += 1;
@@ -213,18 +221,21 @@ pub fn check_merge(tables: &[ShardTable<'_>]) -> Result<CampaignIdentity, String
                 .step_by(n)
                 .find(|r| rows.get(r) != Some(&models))
                 .unwrap_or(0);
-            return Err(format!(
-                "{}: shard {k}/{n} is incomplete: {complete} of its {expected} runs are finished (run {missing} is not); finish it with `windaxis sweep … --shard {k}/{n} --resume`",
+            return Err(CampaignError::table(
                 t.name,
+                None,
+                format!(
+                    "shard {k}/{n} is incomplete: {complete} of its {expected} runs are finished (run {missing} is not); finish it with `windaxis sweep … --shard {k}/{n} --resume`"
+                ),
             ));
         }
     }
     let (_, n) = first.identity.shard_k_n().expect("checked when parsed");
     if let Some(k) = (1..=n).find(|k| !seen.contains_key(k)) {
-        return Err(format!(
+        return Err(CampaignError::Shards(format!(
             "shard {k}/{n} is missing ({} of {n} shard tables given)",
             seen.len()
-        ));
+        )));
     }
     let mut merged = first.identity.clone();
     merged.shard = "1/1".into();

@@ -16,12 +16,16 @@ use windaxis_aero::data::ForceAxes;
 use windaxis_analysis::linearize::linearize;
 use windaxis_analysis::modes::modes;
 
+pub use error::CampaignError;
+
+use crate::driver::RunError;
 use crate::field_path::{self, FieldPath};
 use crate::outputs::{Output, VehicleRecord};
-use crate::run::{Sink, SinkError, StopReason, fly, prepare};
+use crate::run::{PrepareError, Sink, SinkError, StopReason, fly, prepare};
 use crate::scenario::Scenario;
 use crate::sinks::{Fanout, McapSink};
 
+mod error;
 pub mod file;
 pub mod identity;
 pub mod mode_metric;
@@ -64,31 +68,30 @@ pub struct Sweep {
 impl Sweep {
     /// Parses `PATH=MIN:MAX:N` and checks the path against the scenario and every value with
     /// [`field_path::apply`].
-    pub fn parse(spec: &str, s: &Scenario) -> Result<Sweep, String> {
+    pub fn parse(spec: &str, s: &Scenario) -> Result<Sweep, CampaignError> {
         let form = "a sweep is PATH=MIN:MAX:N (e.g. initial.airspeed_mps=40:60:5)";
         let Some((path, range)) = spec.split_once('=') else {
-            return Err(format!("`{spec}`: {form}"));
+            return Err(CampaignError::spec(spec, form));
         };
         let path = field_path::parse(path.trim(), s)?;
         let parts: Vec<&str> = range.split(':').collect();
         let [min, max, n] = parts.as_slice() else {
-            return Err(format!("`{spec}`: {form}"));
+            return Err(CampaignError::spec(spec, form));
         };
-        let num = |t: &str| -> Result<f64, String> {
+        let num = |t: &str| -> Result<f64, CampaignError> {
             t.trim()
                 .parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| format!("`{spec}`: `{t}` is not a finite number; {form}"))
+                .ok_or_else(|| {
+                    CampaignError::spec(spec, format!("`{t}` is not a finite number; {form}"))
+                })
         };
         let (min, max) = (num(min)?, num(max)?);
-        let points: usize = n
-            .trim()
-            .parse()
-            .ok()
-            .filter(|&n| n >= 1)
-            .ok_or_else(|| format!("`{spec}`: N = `{n}` must be an integer ≥ 1; {form}"))?;
-        Sweep::new(path, min, max, points, s).map_err(|e| format!("`{spec}`: {e}"))
+        let points: usize = n.trim().parse().ok().filter(|&n| n >= 1).ok_or_else(|| {
+            CampaignError::spec(spec, format!("N = `{n}` must be an integer ≥ 1; {form}"))
+        })?;
+        Sweep::new(path, min, max, points, s).map_err(|e| e.within(spec))
     }
 
     /// Checks the range and every value with [`field_path::apply`].
@@ -98,18 +101,19 @@ impl Sweep {
         max: f64,
         points: usize,
         s: &Scenario,
-    ) -> Result<Sweep, String> {
+    ) -> Result<Sweep, CampaignError> {
+        let invalid = |reason: String| Err(CampaignError::Definition(reason));
         if !min.is_finite() || !max.is_finite() {
-            return Err(format!("MIN {min} and MAX {max} must be finite"));
+            return invalid(format!("MIN {min} and MAX {max} must be finite"));
         }
         if max < min {
-            return Err(format!("MAX {max} is below MIN {min}"));
+            return invalid(format!("MAX {max} is below MIN {min}"));
         }
         if points == 0 {
-            return Err("N = `0` must be an integer ≥ 1".into());
+            return invalid("N = `0` must be an integer ≥ 1".into());
         }
         if points > MAX_SWEEP_POINTS {
-            return Err(format!(
+            return invalid(format!(
                 "N = {points} is more than the {MAX_SWEEP_POINTS} points a sweep may have"
             ));
         }
@@ -173,21 +177,26 @@ pub struct Metric {
 
 impl Metric {
     /// Parses `SIGNAL:peak|rms|final`.
-    pub fn parse(spec: &str, axes: ForceAxes) -> Result<Metric, String> {
+    pub fn parse(spec: &str, axes: ForceAxes) -> Result<Metric, CampaignError> {
         let form = "a metric is SIGNAL:peak, SIGNAL:rms or SIGNAL:final (e.g. beta_deg:peak)";
         let Some((name, kind)) = spec.split_once(':') else {
-            return Err(format!("`{spec}`: {form}"));
+            return Err(CampaignError::spec(spec, form));
         };
         let kind = match kind {
             "peak" => MetricKind::Peak,
             "rms" => MetricKind::Rms,
             "final" => MetricKind::Final,
-            _ => return Err(format!("`{spec}`: unknown metric `{kind}`; {form}")),
+            _ => {
+                return Err(CampaignError::spec(
+                    spec,
+                    format!("unknown metric `{kind}`; {form}"),
+                ));
+            }
         };
         let signal = Output::from_name(name, axes).ok_or_else(|| {
-            format!(
-                "`{spec}`: unknown signal `{name}`; signals: {}",
-                Output::names(axes)
+            CampaignError::spec(
+                spec,
+                format!("unknown signal `{name}`; signals: {}", Output::names(axes)),
             )
         })?;
         Ok(Metric {
@@ -219,12 +228,18 @@ pub enum AnyMetric {
 }
 
 /// Parses `SIGNAL:peak|rms|final` or `MODE:QUANTITY` (a mode metric).
-pub fn parse_metric(spec: &str, axes: ForceAxes) -> Result<AnyMetric, String> {
+pub fn parse_metric(spec: &str, axes: ForceAxes) -> Result<AnyMetric, CampaignError> {
     match ModeMetric::parse(spec) {
         Some(m) => m.map(AnyMetric::Mode),
         None => Metric::parse(spec, axes)
             .map(AnyMetric::Signal)
-            .map_err(|e| format!("{e}; or a mode metric {}", ModeMetric::accepted())),
+            .map_err(|e| match e {
+                CampaignError::Spec { spec, reason } => CampaignError::Spec {
+                    spec,
+                    reason: format!("{reason}; or a mode metric {}", ModeMetric::accepted()),
+                },
+                other => other,
+            }),
     }
 }
 
@@ -237,8 +252,8 @@ pub struct Shard {
 }
 
 impl Shard {
-    pub fn parse(spec: &str) -> Result<Shard, String> {
-        let err = || format!("`{spec}`: a shard is K/N with 1 ≤ K ≤ N (e.g. 2/4)");
+    pub fn parse(spec: &str) -> Result<Shard, CampaignError> {
+        let err = || CampaignError::spec(spec, "a shard is K/N with 1 ≤ K ≤ N (e.g. 2/4)");
         let (k, n) = spec.split_once('/').ok_or_else(err)?;
         let k: usize = k.trim().parse().map_err(|_| err())?;
         let n: usize = n.trim().parse().map_err(|_| err())?;
@@ -324,23 +339,25 @@ impl Campaign {
     }
 
     /// A field may be varied once.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), CampaignError> {
         let paths = self.paths();
         for (i, p) in paths.iter().enumerate() {
             if let Some(q) = paths[..i].iter().find(|q| q.field == p.field) {
-                return Err(format!(
+                return Err(CampaignError::Definition(format!(
                     "`{}` is swept or varied twice (same field as `{}`)",
                     p.text, q.text
-                ));
+                )));
             }
         }
         if self.monte_carlo.as_ref().is_some_and(|m| m.runs == 0) {
-            return Err("a Monte Carlo campaign needs at least 1 run".into());
+            return Err(CampaignError::Definition(
+                "a Monte Carlo campaign needs at least 1 run".into(),
+            ));
         }
         if self.run_count() > MAX_CAMPAIGN_RUNS {
-            return Err(format!(
+            return Err(CampaignError::Definition(format!(
                 "the campaign has more than {MAX_CAMPAIGN_RUNS} runs (sweep points × Monte Carlo runs)"
-            ));
+            )));
         }
         Ok(())
     }
@@ -436,7 +453,7 @@ impl Campaign {
             }
             match field_path::apply(&scenario, path, *v) {
                 Ok(next) => scenario = next,
-                Err(e) => return failed_all(e),
+                Err(e) => return failed_all(e.to_string()),
             }
         }
         let mut models = Vec::with_capacity(scenario.models.len());
@@ -458,7 +475,7 @@ impl Campaign {
                         if ok { metrics } else { Vec::new() },
                     )
                 }
-                Ok(Err(e)) => (false, e, Vec::new()),
+                Ok(Err(e)) => (false, e.to_string(), Vec::new()),
                 Err(_) => (false, "panicked".to_string(), Vec::new()),
             };
             models.push(ModelResult {
@@ -480,15 +497,15 @@ impl Campaign {
         one: &Scenario,
         index: usize,
         options: &RunOptions,
-    ) -> Result<(StopReason, Vec<f64>), String> {
-        let prepared = prepare(one).map_err(|e| e.to_string())?;
+    ) -> Result<(StopReason, Vec<f64>), FlightError> {
+        let prepared = prepare(one)?;
         let mut sink = MetricSink::new(&self.metrics);
         let interrupt = &options.interrupt;
         let end = match &options.mcap_dir {
             Some(dir) => {
                 let path = dir.join(run_log_name(index, one.models[0].model.name()));
                 let mut log = McapSink::create(&path, one, &prepared)
-                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                    .map_err(|source| FlightError::Log { path, source })?;
                 let end = fly(
                     one,
                     &prepared,
@@ -497,11 +514,10 @@ impl Campaign {
                     interrupt,
                     &mut |_| {},
                 );
-                log.finish().map_err(|e| e.to_string())?;
-                end.map_err(|e| e.to_string())?
+                log.finish()?;
+                end?
             }
-            None => fly(one, &prepared, 0, &mut sink, interrupt, &mut |_| {})
-                .map_err(|e| e.to_string())?,
+            None => fly(one, &prepared, 0, &mut sink, interrupt, &mut |_| {})?,
         };
         let mut values = sink.values();
         if !self.mode_metrics.is_empty() {
@@ -628,20 +644,37 @@ impl Sink for MetricSink<'_> {
     }
 }
 
+/// Why one model of one run could not be flown (its `stop` text in the table).
+#[derive(Debug, thiserror::Error)]
+enum FlightError {
+    #[error(transparent)]
+    Prepare(#[from] PrepareError),
+    #[error("{}: {source}", path.display())]
+    Log { path: PathBuf, source: SinkError },
+    #[error(transparent)]
+    Sink(#[from] SinkError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
 /// Merges shard result tables (as `csv` writes them) into the table of the unsharded campaign:
 /// the headers must agree; rows are ordered by run index (stable, so each run keeps its model
 /// order). Errors name the file and line.
-pub fn merge_tables(tables: &[(String, String)]) -> Result<String, String> {
+pub fn merge_tables(tables: &[(String, String)]) -> Result<String, CampaignError> {
     let mut header: Option<&str> = None;
     let mut rows: Vec<(u64, &str)> = Vec::new();
     for (name, text) in tables {
         let mut lines = text.lines();
-        let h = lines.next().ok_or_else(|| format!("{name}: empty file"))?;
+        let h = lines
+            .next()
+            .ok_or_else(|| CampaignError::table(name, None, "empty file"))?;
         match header {
             None => header = Some(h),
             Some(first) if first != h => {
-                return Err(format!(
-                    "{name}:1: the header differs from the first table's ({first})"
+                return Err(CampaignError::table(
+                    name,
+                    Some(1),
+                    format!("the header differs from the first table's ({first})"),
                 ));
             }
             Some(_) => {}
@@ -651,20 +684,22 @@ pub fn merge_tables(tables: &[(String, String)]) -> Result<String, String> {
                 .split(',')
                 .next()
                 .and_then(|r| r.parse::<u64>().ok())
-                .ok_or_else(|| format!("{name}:{}: the first column is not a run index", i + 2))?;
+                .ok_or_else(|| {
+                    CampaignError::table(name, Some(i + 2), "the first column is not a run index")
+                })?;
             rows.push((run, line));
         }
     }
-    let header = header.ok_or("no tables to merge")?;
+    let header = header.ok_or_else(|| CampaignError::Shards("no tables to merge".into()))?;
     rows.sort_by_key(|(run, _)| *run);
     if let Some(w) = rows
         .windows(2)
         .find(|w| w[0].0 == w[1].0 && w[0].1 == w[1].1)
     {
-        return Err(format!(
+        return Err(CampaignError::Shards(format!(
             "run {} appears twice with the same row: overlapping shards?",
             w[0].0
-        ));
+        )));
     }
     let mut out = String::with_capacity(
         rows.iter().map(|(_, l)| l.len() + 1).sum::<usize>() + header.len() + 1,

@@ -3,6 +3,8 @@
 
 use windaxis_analysis::modes::{Mode, ModeKind, candidate};
 
+use super::CampaignError;
+
 /// The modes a metric may name (those [`candidate`] can find).
 pub const MODES: [(ModeKind, &str); 5] = [
     (ModeKind::ShortPeriod, "short_period"),
@@ -48,7 +50,7 @@ fn names<T>(table: &[(T, &'static str)]) -> String {
 
 impl ModeMetric {
     /// `None` when `spec` does not start with a mode name (then it is a signal metric).
-    pub fn parse(spec: &str) -> Option<Result<ModeMetric, String>> {
+    pub fn parse(spec: &str) -> Option<Result<ModeMetric, CampaignError>> {
         let (mode, quantity) = spec.split_once(':')?;
         let &(mode, _) = MODES.iter().find(|(_, n)| *n == mode)?;
         Some(
@@ -57,9 +59,12 @@ impl ModeMetric {
                 .find(|(_, n)| *n == quantity)
                 .map(|&(quantity, _)| ModeMetric { mode, quantity })
                 .ok_or_else(|| {
-                    format!(
-                        "`{spec}`: unknown mode quantity `{quantity}`; quantities: {}",
-                        names(&QUANTITIES)
+                    CampaignError::spec(
+                        spec,
+                        format!(
+                            "unknown mode quantity `{quantity}`; quantities: {}",
+                            names(&QUANTITIES)
+                        ),
                     )
                 }),
         )

@@ -2,6 +2,7 @@
 //! the pinned generator of [`crate::rng::run_rng`] (seeded by the campaign seed and the sample
 //! index, so the draws do not depend on the thread count or the run order).
 
+use super::CampaignError;
 use crate::field_path::{self, FieldPath};
 use crate::rng::{Xoshiro256StarStar, run_rng};
 use crate::scenario::Scenario;
@@ -28,51 +29,53 @@ pub enum Distribution {
 }
 
 impl Distribution {
-    pub fn normal(mean: f64, sd: f64, min: f64, max: f64) -> Result<Distribution, String> {
+    pub fn normal(mean: f64, sd: f64, min: f64, max: f64) -> Result<Distribution, CampaignError> {
         if !mean.is_finite() || !sd.is_finite() || sd <= 0.0 {
-            return Err(format!(
+            return Err(CampaignError::Definition(format!(
                 "normal: the mean must be finite and the sd finite and > 0 (mean {mean}, sd {sd})"
-            ));
+            )));
         }
         if min.is_nan() || max.is_nan() || min >= max {
-            return Err(format!(
+            return Err(CampaignError::Definition(format!(
                 "normal: the bounds must have min < max (got {min}, {max})"
-            ));
+            )));
         }
         let reach = TRUNCATION_REACH_SD * sd;
         if min >= mean + reach || max <= mean - reach {
-            return Err(format!(
+            return Err(CampaignError::Definition(format!(
                 "normal: the bounds [{min}, {max}] must reach within {TRUNCATION_REACH_SD} sd of the mean {mean} (sd {sd})"
-            ));
+            )));
         }
         Ok(Distribution::Normal { mean, sd, min, max })
     }
 
-    pub fn uniform(min: f64, max: f64) -> Result<Distribution, String> {
+    pub fn uniform(min: f64, max: f64) -> Result<Distribution, CampaignError> {
         if !min.is_finite() || !max.is_finite() || min >= max {
-            return Err(format!(
+            return Err(CampaignError::Definition(format!(
                 "uniform: min and max must be finite with min < max (got {min}, {max})"
-            ));
+            )));
         }
         Ok(Distribution::Uniform { min, max })
     }
 
     /// Parses `normal:MEAN,SD`, `normal:MEAN,SD,MIN,MAX` (an empty bound: unbounded on that
     /// side) or `uniform:MIN,MAX`.
-    pub fn parse(text: &str) -> Result<Distribution, String> {
+    pub fn parse(text: &str) -> Result<Distribution, CampaignError> {
         let form = "a distribution is normal:MEAN,SD, normal:MEAN,SD,MIN,MAX (truncated; leave a bound empty for none) or uniform:MIN,MAX";
         let Some((name, args)) = text.split_once(':') else {
-            return Err(format!("`{text}`: {form}"));
+            return Err(CampaignError::spec(text, form));
         };
         let args: Vec<&str> = args.split(',').map(str::trim).collect();
-        let num = |t: &str, unbounded: f64| -> Result<f64, String> {
+        let num = |t: &str, unbounded: f64| -> Result<f64, CampaignError> {
             if t.is_empty() && unbounded.is_infinite() {
                 return Ok(unbounded);
             }
             t.parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| format!("`{text}`: `{t}` is not a finite number; {form}"))
+                .ok_or_else(|| {
+                    CampaignError::spec(text, format!("`{t}` is not a finite number; {form}"))
+                })
         };
         let nan = f64::NAN;
         match (name.trim(), args.as_slice()) {
@@ -89,15 +92,9 @@ impl Distribution {
                 num(max, f64::INFINITY)?,
             ),
             ("uniform", [min, max]) => Distribution::uniform(num(min, nan)?, num(max, nan)?),
-            _ => Err(format!("`{text}`: {form}")),
+            _ => Err(CampaignError::spec(text, form)),
         }
-        .map_err(|e| {
-            if e.starts_with('`') {
-                e
-            } else {
-                format!("`{text}`: {e}")
-            }
-        })
+        .map_err(|e| e.within(text))
     }
 
     /// One draw; NaN if a truncated normal found no value within its bounds in [`MAX_DRAWS`].
@@ -133,7 +130,11 @@ pub struct Vary {
 
 impl Vary {
     /// Checks the distribution's representative values against the field.
-    pub fn new(path: FieldPath, distribution: Distribution, s: &Scenario) -> Result<Vary, String> {
+    pub fn new(
+        path: FieldPath,
+        distribution: Distribution,
+        s: &Scenario,
+    ) -> Result<Vary, CampaignError> {
         for v in distribution.representative() {
             field_path::apply(s, &path, v)?;
         }
@@ -141,15 +142,16 @@ impl Vary {
     }
 
     /// Parses `PATH=normal:MEAN,SD[,MIN,MAX]` or `PATH=uniform:MIN,MAX`.
-    pub fn parse(spec: &str, s: &Scenario) -> Result<Vary, String> {
+    pub fn parse(spec: &str, s: &Scenario) -> Result<Vary, CampaignError> {
         let Some((path, dist)) = spec.split_once('=') else {
-            return Err(format!(
-                "`{spec}`: a varied field is PATH=normal:MEAN,SD[,MIN,MAX] or PATH=uniform:MIN,MAX (e.g. aero.Cn.r2_per_rad=normal:-0.1,0.02)"
+            return Err(CampaignError::spec(
+                spec,
+                "a varied field is PATH=normal:MEAN,SD[,MIN,MAX] or PATH=uniform:MIN,MAX (e.g. aero.Cn.r2_per_rad=normal:-0.1,0.02)",
             ));
         };
         let path = field_path::parse(path.trim(), s)?;
         let distribution = Distribution::parse(dist.trim())?;
-        Vary::new(path, distribution, s).map_err(|e| format!("`{spec}`: {e}"))
+        Vary::new(path, distribution, s).map_err(|e| e.within(spec))
     }
 }
 

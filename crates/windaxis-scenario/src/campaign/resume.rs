@@ -9,7 +9,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use super::{Campaign, number};
+use super::{Campaign, CampaignError, number};
 
 /// The finished runs of a table.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,7 +30,7 @@ impl Campaign {
         text: &str,
         models: &[&str],
         file: &str,
-    ) -> Result<Finished, String> {
+    ) -> Result<Finished, CampaignError> {
         let header = self.header();
         if text.is_empty() {
             return Ok(Finished {
@@ -41,9 +41,13 @@ impl Campaign {
         }
         let first = text.split_inclusive('\n').next().unwrap_or("");
         if first.trim_end_matches('\n') != header.trim_end_matches('\n') {
-            return Err(format!(
-                "{file}:1: the header is not this campaign's (expected `{}`): not a table of this campaign",
-                header.trim_end()
+            return Err(CampaignError::table(
+                file,
+                Some(1),
+                format!(
+                    "the header is not this campaign's (expected `{}`): not a table of this campaign",
+                    header.trim_end()
+                ),
             ));
         }
         let values_count = self.paths().len();
@@ -58,8 +62,13 @@ impl Campaign {
             };
             // The run, value and model columns are never quoted (only `stop` can be).
             let fields: Vec<&str> = row.splitn(values_count + 3, ',').collect();
-            let bad =
-                |why: String| format!("{file}:{line_no}: {why}: not a table of this campaign");
+            let bad = |why: String| {
+                CampaignError::table(
+                    file,
+                    Some(line_no),
+                    format!("{why}: not a table of this campaign"),
+                )
+            };
             if fields.len() < values_count + 3 {
                 return Err(bad("too few columns".into()));
             }
@@ -96,9 +105,12 @@ impl Campaign {
                 .map(|(_, r)| r.split(',').nth(values_count + 1).unwrap_or(""))
                 .collect();
             if names.len() > models.len() || !models.starts_with(&names) {
-                return Err(format!(
-                    "{file}:{}: run {run} has the models {names:?}, the scenario flies {models:?} (a run appears twice?): not a table of this campaign",
-                    rows[0].0
+                return Err(CampaignError::table(
+                    file,
+                    Some(rows[0].0),
+                    format!(
+                        "run {run} has the models {names:?}, the scenario flies {models:?} (a run appears twice?): not a table of this campaign"
+                    ),
                 ));
             }
             if names.len() < models.len() {
@@ -177,17 +189,25 @@ mod tests {
             let e = c
                 .finished_runs(&format!("{h}{body}"), &MODELS, "t.csv")
                 .unwrap_err();
-            assert!(e.contains(needle) && e.starts_with("t.csv:"), "{e}");
+            let CampaignError::Table { file, line, reason } = &e else {
+                panic!("{e:?}");
+            };
+            assert!(
+                reason.contains(needle) && file == "t.csv" && line.is_some(),
+                "{e}"
+            );
         }
         let e = c
             .finished_runs("run,model\n", &MODELS, "t.csv")
-            .unwrap_err();
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("t.csv:1: the header"), "{e}");
         // A shard's table holds only its runs.
         let shard = campaign(Some(Shard { k: 2, n: 2 }));
         let e = shard
             .finished_runs(&format!("{h}0,40,corrected,true,a\n"), &MODELS, "t.csv")
-            .unwrap_err();
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("shard"), "{e}");
     }
 }
