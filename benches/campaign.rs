@@ -23,7 +23,7 @@ fn setup() -> (Scenario, Campaign) {
     .iter()
     .map(|spec| Sweep::parse(spec, &s).expect("valid sweep"))
     .collect();
-    let metrics = Metric::defaults(s.aircraft.aero.force_axes);
+    let metrics = Metric::defaults(s.vehicle.aircraft.aero.force_axes);
     let c = Campaign {
         sweeps,
         metrics,

@@ -40,7 +40,7 @@ fn main() {
         eprintln!("{e}");
         std::process::exit(2)
     });
-    s.inputs.clear(); // hold the trim: no altitude command step
+    s.vehicle.inputs.clear(); // hold the trim: no altitude command step
     let case = prepare_case(&s).unwrap_or_else(|e| {
         eprintln!("{e}");
         std::process::exit(2)

@@ -13,7 +13,7 @@ use windaxis_scenario::nesc::{self, CaseReport, Floors, Reference, Table};
 use windaxis_scenario::run::StopReason;
 
 use crate::Failure;
-use crate::outputs::{Kind, Plan};
+use crate::outputs::{Kind, Plan, create_parent};
 
 pub fn load(path: &Path) -> Result<DavemlScenario, Failure> {
     load_daveml_scenario(path).map_err(|e| Failure::input(e.to_string()))
@@ -21,25 +21,9 @@ pub fn load(path: &Path) -> Result<DavemlScenario, Failure> {
 
 /// A `[check]` reference found nowhere does not stop the commands that do not compare.
 fn note_missing_reference(s: &DavemlScenario) {
-    if let Some(e) = &s.check.missing_reference {
+    if let Some(e) = &s.vehicle.check.missing_reference {
         eprintln!("note: {e} (only `check-case` needs the references)");
     }
-}
-
-fn default_output(s: &DavemlScenario, extension: &str) -> PathBuf {
-    let stem = s
-        .path
-        .file_stem()
-        .map_or("case".into(), |n| n.to_string_lossy().into_owned());
-    PathBuf::from("out").join(format!("{stem}.{extension}"))
-}
-
-fn create_parent(path: &Path) -> Result<(), Failure> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Failure::input(format!("{}: cannot create: {e}", dir.display())))?;
-    }
-    Ok(())
 }
 
 /// Flies the case into an MCAP; returns its NESC table. A failed run still leaves a complete
@@ -67,7 +51,7 @@ pub fn fly(
         s.text.as_bytes(),
     )
     .map_err(io)?;
-    for f in &s.vehicle_files {
+    for f in &s.vehicle.vehicle_files {
         let bytes = std::fs::read(f)
             .map_err(|e| Failure::input(format!("{}: cannot read: {e}", f.display())))?;
         let name = f
@@ -109,7 +93,8 @@ pub fn fly(
 }
 
 fn file_list(s: &DavemlScenario) -> String {
-    s.vehicle_files
+    s.vehicle
+        .vehicle_files
         .iter()
         .map(|f| f.display().to_string())
         .collect::<Vec<_>>()
@@ -141,9 +126,9 @@ pub fn validate(path: &Path) -> Result<(), Failure> {
     println!(
         "{}: valid — DAVE-ML vehicle of {} file(s), {} s, {} reference(s)",
         s.path.display(),
-        s.vehicle_files.len(),
+        s.vehicle.vehicle_files.len(),
         s.simulation.duration_s,
-        s.check.references.len()
+        s.vehicle.check.references.len()
     );
     if let Some(t) = &case.trim {
         println!("  {}", trim_text(t));
@@ -161,7 +146,7 @@ pub fn run(path: &Path, mcap: Option<PathBuf>, csv: Option<PathBuf>) -> Result<(
     note_missing_reference(&s);
     let mcap = mcap
         .or(s.output.mcap.clone())
-        .unwrap_or_else(|| default_output(&s, "mcap"));
+        .unwrap_or_else(|| s.default_output("mcap"));
     let csv = csv.or(s.output.csv.clone());
     check_outputs(&s, &[], &mcap, csv.as_deref())?;
     let case = prepared(&s)?;
@@ -198,7 +183,7 @@ fn check_outputs(
 ) -> Result<(), Failure> {
     let mut plan = Plan::new();
     plan.input("the scenario", &s.path);
-    for f in &s.vehicle_files {
+    for f in &s.vehicle.vehicle_files {
         plan.input("one of its DAVE-ML files", f);
     }
     for r in references {
@@ -220,10 +205,10 @@ pub fn check_case(
 ) -> Result<(), Failure> {
     let s = load(path)?;
     let reference_paths = if references.is_empty() {
-        if let Some(e) = &s.check.missing_reference {
+        if let Some(e) = &s.vehicle.check.missing_reference {
             return Err(Failure::input(e.to_string()));
         }
-        s.check.references.clone()
+        s.vehicle.check.references.clone()
     } else {
         references
     };
@@ -233,10 +218,10 @@ pub fn check_case(
         .collect::<Result<Vec<_>, _>>()?;
     let mcap = mcap
         .or(s.output.mcap.clone())
-        .unwrap_or_else(|| default_output(&s, "mcap"));
+        .unwrap_or_else(|| s.default_output("mcap"));
     let csv = csv
         .or(s.output.csv.clone())
-        .unwrap_or_else(|| default_output(&s, "csv"));
+        .unwrap_or_else(|| s.default_output("csv"));
     check_outputs(&s, &reference_paths, &mcap, Some(&csv))?;
     let case = prepared(&s)?;
     if let Some(t) = &case.trim {
@@ -289,15 +274,15 @@ pub fn check_case(
         });
     }
     let floors = Floors {
-        overrides: s.check.floors.iter().cloned().collect(),
-        spread_margin: s.check.spread_margin,
+        overrides: s.vehicle.check.floors.iter().cloned().collect(),
+        spread_margin: s.vehicle.check.spread_margin,
     };
     let mut report =
         nesc::compare(&table, &refs, &floors).map_err(|e| Failure::run(e.to_string()))?;
-    if !s.check.variables.is_empty() {
+    if !s.vehicle.check.variables.is_empty() {
         report
             .variables
-            .retain(|v| s.check.variables.contains(&v.name));
+            .retain(|v| s.vehicle.check.variables.contains(&v.name));
     }
     if !report.passed() {
         crate::outputs::CLOSED_STDOUT_EXIT.store(1, std::sync::atomic::Ordering::SeqCst);

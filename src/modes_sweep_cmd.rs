@@ -24,7 +24,7 @@ pub fn run(
     let base = base_scenario(path, condition)?;
     let mut plan = crate::outputs::Plan::new();
     plan.input("the aircraft or scenario file", path)
-        .input("its aircraft file", &base.aircraft_path);
+        .input("its aircraft file", &base.vehicle.aircraft_path);
     if let Some(p) = csv_path {
         plan.output("--csv", p, crate::outputs::Kind::File);
     }

@@ -97,7 +97,7 @@ impl Plan {
     /// The inputs of an aircraft scenario: the file and its aircraft file.
     pub fn scenario(&mut self, s: &windaxis_scenario::Scenario) -> &mut Self {
         self.input("the scenario", &s.path)
-            .input("the scenario's aircraft file", &s.aircraft_path)
+            .input("the scenario's aircraft file", &s.vehicle.aircraft_path)
     }
 
     /// Checks every output; creates missing parent directories (and directory outputs).
@@ -313,6 +313,19 @@ pub fn quiet_on_closed_stdout() {
         }
         default(info)
     }));
+}
+
+/// Creates the directory an output goes into.
+pub fn create_parent(path: &Path) -> Result<(), Failure> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            Failure::input(format!(
+                "{}: cannot create the directory: {e}",
+                dir.display()
+            ))
+        })?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -21,7 +21,7 @@ use crate::vehicle::ModelSelection;
 use windaxis_scenario::sinks::{CsvSink, Fanout, McapSink, run_settings};
 
 use crate::Failure;
-use crate::outputs::{Kind, Plan};
+use crate::outputs::{Kind, Plan, create_parent};
 
 pub fn load(path: &Path) -> Result<Scenario, Failure> {
     reject_daveml(path)?;
@@ -139,26 +139,6 @@ fn fly_models(
         .map_err(|e| Failure::run(e.to_string()))
 }
 
-fn default_mcap(s: &Scenario) -> PathBuf {
-    let stem = s
-        .path
-        .file_stem()
-        .map_or("run".into(), |n| n.to_string_lossy().into_owned());
-    PathBuf::from("out").join(format!("{stem}.mcap"))
-}
-
-fn create_parent(path: &Path) -> Result<(), Failure> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            Failure::input(format!(
-                "{}: cannot create the directory: {e}",
-                dir.display()
-            ))
-        })?;
-    }
-    Ok(())
-}
-
 /// Runs the models into an MCAP (and optional CSV); returns the ends and the log path.
 fn run_into_logs(
     s: &Scenario,
@@ -232,11 +212,12 @@ fn failed(ends: &[RunEnd]) -> Option<Failure> {
 
 /// Makes `s` fly `sets` (in that order), keeping each set's overrides from its `[models]`.
 pub(crate) fn select_models(s: &mut Scenario, sets: &[ModelSet]) {
-    s.models = sets
+    s.vehicle.models = sets
         .iter()
         .map(|&model| ModelRun {
             model,
             overrides: s
+                .vehicle
                 .models
                 .iter()
                 .find(|r| r.model == model)
@@ -267,7 +248,7 @@ pub fn run(
     }
     let mcap = mcap
         .or(s.output.mcap.clone())
-        .unwrap_or_else(|| default_mcap(&s));
+        .unwrap_or_else(|| s.default_output("mcap"));
     let csv = csv.or(s.output.csv.clone());
     let mut plan = Plan::new();
     plan.scenario(&s).output("the MCAP log", &mcap, Kind::File);
@@ -295,7 +276,7 @@ pub fn validate(path: &Path) -> Result<(), Failure> {
         s.path.display(),
         models.len(),
         s.simulation.duration_s,
-        s.inputs.breakpoints_s().len()
+        s.vehicle.inputs.breakpoints_s().len()
     );
     for m in &models {
         if let Some(t) = &m.trim {
@@ -330,7 +311,7 @@ pub fn compare_cmd(
     select_models(&mut s, &pair);
     let mcap = mcap
         .or(s.output.mcap.clone())
-        .unwrap_or_else(|| default_mcap(&s));
+        .unwrap_or_else(|| s.default_output("mcap"));
     Plan::new()
         .scenario(&s)
         .output("the MCAP log", &mcap, Kind::File)
@@ -404,7 +385,7 @@ fn comparison_json(s: &Scenario, mcap: &Path, c: &Comparison) -> serde_json::Val
         "schema": "windaxis.compare.v2",
         "scenario": s.name,
         "mcap": mcap.display().to_string(),
-        "models": s.models.iter().map(|m| m.model.name()).collect::<Vec<_>>(),
+        "models": s.vehicle.models.iter().map(|m| m.model.name()).collect::<Vec<_>>(),
         "analysis": { "signal": c.analysis_signal, "window_s": [c.window_s.0, c.window_s.1] },
         "runs": c.runs.iter().map(|r| json!({
             "model": r.model, "description": r.description, "stop": r.stop, "final_time_s": r.final_time_s,
@@ -420,7 +401,7 @@ fn comparison_json(s: &Scenario, mcap: &Path, c: &Comparison) -> serde_json::Val
         "differences": c.differences.iter().map(|d| json!({
             "signal": d.signal, "peak_abs": d.peak_abs_difference, "time_of_peak_s": d.time_of_peak_s, "rms": d.rms_difference,
         })).collect::<Vec<_>>(),
-        "estimated_rate_derivatives": s.aircraft.aero.estimated_rate_terms().iter().map(|e| json!({
+        "estimated_rate_derivatives": s.vehicle.aircraft.aero.estimated_rate_terms().iter().map(|e| json!({
             "name": e.name, "value_per_rad": e.value, "range_per_rad": [e.value.map(|v| v + e.uncertainty.0), e.value.map(|v| v + e.uncertainty.1)],
         })).collect::<Vec<_>>(),
     })
@@ -429,13 +410,13 @@ fn comparison_json(s: &Scenario, mcap: &Path, c: &Comparison) -> serde_json::Val
 /// The aircraft file's estimated rate derivatives, named under the comparison: where two sets
 /// differ through a "1"/"2" split the data could not measure, the difference rests on these.
 fn print_estimates(s: &Scenario) {
-    let estimates = s.aircraft.aero.estimated_rate_terms();
+    let estimates = s.vehicle.aircraft.aero.estimated_rate_terms();
     if estimates.is_empty() {
         return;
     }
     println!(
         "\n  estimated rate derivatives in {} (where the sets differ through these splits, the difference shown rests on the estimate; method, inputs and sources in the file):",
-        s.aircraft_path.display()
+        s.vehicle.aircraft_path.display()
     );
     for e in &estimates {
         match e.value {
@@ -481,7 +462,7 @@ fn root_text(c: &Result<FitCheck, LinearCheckError>) -> String {
 }
 
 fn print_comparison(s: &Scenario, c: &Comparison) {
-    let names: Vec<&str> = s.models.iter().map(|m| m.model.name()).collect();
+    let names: Vec<&str> = s.vehicle.models.iter().map(|m| m.model.name()).collect();
     println!(
         "{} — {} (differences: {})",
         s.name,

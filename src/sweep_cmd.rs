@@ -71,7 +71,7 @@ pub struct SweepArgs {
 
 /// The campaign of the arguments: the sweep file's entries, then the command line's.
 fn campaign(a: &SweepArgs, s: &windaxis_scenario::Scenario) -> Result<Campaign, Failure> {
-    let axes = s.aircraft.aero.force_axes;
+    let axes = s.vehicle.aircraft.aero.force_axes;
     let from_file = match &a.sweep_file {
         Some(p) => file::load(p, s).map_err(|e| Failure::input(e.to_string()))?,
         None => file::SweepFile::default(),
@@ -240,7 +240,7 @@ fn open_table(
     if resume {
         match std::fs::read_to_string(output) {
             Ok(text) => {
-                let models: Vec<&str> = s.models.iter().map(|m| m.model.name()).collect();
+                let models: Vec<&str> = s.vehicle.models.iter().map(|m| m.model.name()).collect();
                 let f = c
                     .finished_runs(&text, &models, &output.display().to_string())
                     .map_err(Failure::input)?;
@@ -363,7 +363,7 @@ pub fn run(a: &SweepArgs) -> Result<(), Failure> {
     let shard_note = c.shard.map_or(String::new(), |sh| {
         format!(" (shard {}/{} of {})", sh.k, sh.n, c.run_count())
     });
-    let flown = rows / s.models.len().max(1);
+    let flown = rows / s.vehicle.models.len().max(1);
     let summary = format!(
         "{flown} runs flown{shard_note}, {} already finished, {rows} model runs, {failures} failed, {:.2} s wall",
         done.len(),

@@ -77,12 +77,12 @@ fn initial_course_rad(init: &StartState) -> f64 {
 /// slot c), then the other variables its signals drive; and each slot's signal.
 fn driven_slots(s: &DavemlScenario) -> (Vec<String>, Vec<Signal>) {
     let variable_inputs = || {
-        s.inputs.iter().filter_map(|d| match &d.target {
+        s.vehicle.inputs.iter().filter_map(|d| match &d.target {
             InputTarget::Variable(v) => Some((v, &d.signal)),
             InputTarget::Channel(_) => None,
         })
     };
-    let mut driven = s.feedback_variables.clone();
+    let mut driven = s.vehicle.feedback_variables.clone();
     for (v, _) in variable_inputs() {
         if !driven.contains(v) {
             driven.push(v.clone());
@@ -116,9 +116,11 @@ fn vehicle_error(s: &DavemlScenario, e: &VehicleError) -> CaseError {
     // A driven variable may be named by a feedback block rather than an input.
     named
         .and_then(|(role, n)| {
-            s.sites
-                .error(role, n, e.to_string())
-                .or_else(|| s.sites.error(VariableRole::Feedback, n, e.to_string()))
+            s.vehicle.sites.error(role, n, e.to_string()).or_else(|| {
+                s.vehicle
+                    .sites
+                    .error(VariableRole::Feedback, n, e.to_string())
+            })
         })
         .map_or_else(|| unplaced(s, "vehicle", e), CaseError::At)
 }
@@ -162,7 +164,7 @@ fn unplaced(s: &DavemlScenario, what: &'static str, reason: impl std::fmt::Displ
 /// Loads the vehicle's files, trims if asked, and builds the dynamics and the initial state.
 pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, CaseError> {
     let mut models = Vec::new();
-    for f in &s.vehicle_files {
+    for f in &s.vehicle.vehicle_files {
         models.push(Model::from_file(f).map_err(|e| CaseError::Daveml(Box::new(e)))?);
     }
     let guess = match &s.initial {
@@ -172,15 +174,15 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, CaseError> {
     let (driven, signals) = driven_slots(s);
     let vehicle = DavemlVehicle::new(VehicleSpec {
         models,
-        constants: s.constants.clone(),
+        constants: s.vehicle.constants.clone(),
         driven,
         course_rad: initial_course_rad(&guess),
-        feed_start_s: s.feed_start_s.clone(),
+        feed_start_s: s.vehicle.feed_start_s.clone(),
     })
     .map_err(|e| vehicle_error(s, &e))?;
     // No DAVE-ML variable goes through an actuator: a derivative-dependent signal fed straight
     // to one is refused (at the block, by the scenario parser).
-    let actuated = vec![false; s.feedback_variables.len()];
+    let actuated = vec![false; s.vehicle.feedback_variables.len()];
     let vehicle = Controlled::new(
         vehicle,
         s.feedback.diagram.clone(),
@@ -198,11 +200,15 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, CaseError> {
         load_model: vehicle,
         schedule: DrivenSchedule::with_breakpoints(
             signals,
-            &s.feed_start_s.iter().map(|(_, t)| *t).collect::<Vec<_>>(),
+            &s.vehicle
+                .feed_start_s
+                .iter()
+                .map(|(_, t)| *t)
+                .collect::<Vec<_>>(),
         ),
         euler_every_evaluation: s.stop.needs_euler(),
     };
-    let (init, trim) = match (&s.initial, &s.trim) {
+    let (init, trim) = match (&s.initial, &s.vehicle.trim) {
         (Initial::Trim { target, .. }, Some(adjusted)) => {
             let before: Vec<(VariableRef, f64)> = adjusted
                 .adjust
@@ -214,9 +220,11 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, CaseError> {
                 .map_err(|e| {
                     let site = match &e {
                         TrimError::UnknownVariable(n) => {
-                            s.sites.error(VariableRole::Adjust, n, e.to_string())
+                            s.vehicle
+                                .sites
+                                .error(VariableRole::Adjust, n, e.to_string())
                         }
-                        _ => s.sites.trim_error(e.to_string()),
+                        _ => s.vehicle.sites.trim_error(e.to_string()),
                     };
                     site.map_or_else(|| unplaced(s, "trim", &e), CaseError::At)
                 })?;
@@ -239,12 +247,14 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, CaseError> {
     let (initial, origin) = initial_rigid(&s.earth, &init);
     let vehicle = &dynamics.load_model.inner;
     let logged = s
+        .vehicle
         .logged
         .iter()
         .map(|name| {
             let v = vehicle.any_variable(name).ok_or_else(|| {
                 let unknown = CaseError::UnknownLogged(name.clone());
-                s.sites
+                s.vehicle
+                    .sites
                     .error(VariableRole::Log, name, unknown.to_string())
                     .map_or(unknown, CaseError::At)
             })?;

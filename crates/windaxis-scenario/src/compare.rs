@@ -76,11 +76,11 @@ const STATE_SIGNALS: [Output; 14] = [
 /// the feedback blocks, then the state and input signals of the linear-range check.
 pub fn series_for(s: &Scenario) -> Series {
     let mut signals = COMPARED.to_vec();
-    signals.push(s.analysis.signal);
+    signals.push(s.vehicle.analysis.signal);
     signals.extend(STEADY);
     signals.extend((0..s.feedback.names.len()).map(Output::Feedback));
     signals.extend(STATE_SIGNALS);
-    Series::new(signals, s.models.len())
+    Series::new(signals, s.vehicle.models.len())
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -404,7 +404,7 @@ fn linear_range(
         dx[i] = wrap_pi(dx[i]);
     }
     let t_first = first.0;
-    let (w0, w1) = s.analysis.window_s;
+    let (w0, w1) = s.vehicle.analysis.window_s;
     let mut sums = vec![(0.0f64, 0.0f64, 0usize); signals.len()];
     let mut accumulate = |t: f64, dx: &Reduced, values: &[f64]| {
         if t < w0 - 1e-9 || t > w1 + 1e-9 {
@@ -547,11 +547,11 @@ pub fn compare(
     let analysis_index = COMPARED.len();
     let steady_count = STEADY.len() + s.feedback.names.len();
     let state_index = analysis_index + 1 + steady_count;
-    let (w0, w1) = s.analysis.window_s;
+    let (w0, w1) = s.vehicle.analysis.window_s;
     let mut checked: Vec<(Output, usize, String)> = vec![(
-        s.analysis.signal,
+        s.vehicle.analysis.signal,
         analysis_index,
-        s.analysis.signal_name.clone(),
+        s.vehicle.analysis.signal_name.clone(),
     )];
     checked.extend(LINEAR_CHECKED.iter().map(|o| {
         (
@@ -574,7 +574,7 @@ pub fn compare(
             let y: Vec<f64> = window.iter().map(|(_, v)| v[analysis_index]).collect();
             let start = y.first().copied().unwrap_or(0.0);
             let peak_excursion = y.iter().fold(0.0f64, |m, v| m.max((v - start).abs()));
-            let fit = match s.analysis.fit {
+            let fit = match s.vehicle.analysis.fit {
                 Fit::None => ResponseFit::NotRequested,
                 Fit::DampedSinusoid => fit::damped_sinusoid(&t, &y).map_or_else(
                     |e| ResponseFit::Failed(e.to_string()),
@@ -654,7 +654,7 @@ pub fn compare(
             if let ResponseFit::Rejected(why) = &fit {
                 warnings.push(format!(
                     "fit of {} rejected: {why}",
-                    s.analysis.signal_name
+                    s.vehicle.analysis.signal_name
                 ));
             }
             if let Ok(c) = &fit_check
@@ -687,7 +687,7 @@ pub fn compare(
                 }
             }
             RunMetrics {
-                model: s.models[k].model.name().to_string(),
+                model: s.vehicle.models[k].model.name().to_string(),
                 description: model.map(|m| m.description.clone()).unwrap_or_default(),
                 stop: ends
                     .get(k)
@@ -738,8 +738,8 @@ pub fn compare(
         }
     }
     Comparison {
-        analysis_signal: s.analysis.signal_name.clone(),
-        window_s: s.analysis.window_s,
+        analysis_signal: s.vehicle.analysis.signal_name.clone(),
+        window_s: s.vehicle.analysis.window_s,
         runs,
         differences,
     }

@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use toml::Spanned;
-use windaxis_core::earth::Earth;
 use windaxis_core::wind::WindField;
 use windaxis_daveml::vehicle::Constant;
 
@@ -17,7 +16,7 @@ use crate::feedback_file::{BlockRaw, Targets, validate_feedback};
 use crate::initial::Initial;
 use crate::initial_file::{InitialRaw, validate_initial};
 use crate::inputs_file::{InputRaw, validate_inputs};
-use crate::scenario::{Feedback, Input, OutputSettings, Simulation, Stop, VehicleKind};
+use crate::scenario::{Input, Scenario, VehicleKind};
 use crate::scenario_file::{
     OutputRaw, SCENARIO_SCHEMA_VERSION, SimulationRaw, StopRaw, validate_output,
     validate_simulation, validate_stop,
@@ -104,12 +103,12 @@ pub struct CheckSpec {
 }
 
 /// A validated DAVE-ML vehicle scenario, SI.
+pub type DavemlScenario = Scenario<DavemlSetup>;
+
+/// What a DAVE-ML vehicle scenario flies: the files and what the scenario sets, drives, trims,
+/// logs and checks of them.
 #[derive(Debug, Clone)]
-pub struct DavemlScenario {
-    pub name: String,
-    pub description: Option<String>,
-    pub path: PathBuf,
-    pub text: String,
+pub struct DavemlSetup {
     pub vehicle_files: Vec<PathBuf>,
     pub constants: Vec<Constant>,
     /// DAVE-ML variables written as extra CSV columns (`[vehicle] log`).
@@ -118,18 +117,10 @@ pub struct DavemlScenario {
     pub inputs: Vec<Input>,
     /// `[vehicle.feed_start_s]`: simulator-fed variables fed only from a time on, s.
     pub feed_start_s: Vec<(String, f64)>,
-    pub earth: Earth,
-    pub initial: Initial,
     /// `[trim]`: with `[initial] mode = "trim"` (and only then).
     pub trim: Option<AdjustedTrim>,
-    pub wind: WindField,
-    pub simulation: Simulation,
-    /// `[stop]`: ground contact and limits on the signals every vehicle has.
-    pub stop: Stop,
-    pub output: OutputSettings,
     pub check: CheckSpec,
-    /// `[[feedback]]` blocks; block channel c drives `feedback_variables[c]`.
-    pub feedback: Feedback,
+    /// Feedback block channel c drives `feedback_variables[c]`.
     pub feedback_variables: Vec<String>,
     /// Where the file names DAVE-ML variables, for errors found when the files are wired.
     pub sites: VariableSites,
@@ -270,27 +261,29 @@ pub fn parse_daveml_scenario(text: &str, path: &Path) -> Result<DavemlScenario, 
     let stop = validate_stop(&top, &raw.stop, VehicleKind::Daveml)?;
     let output = validate_output(&top, &raw.output, dir, &simulation)?;
     let check = validate_check(&top, &raw.check, dir)?;
-    Ok(DavemlScenario {
+    Ok(Scenario {
         name: raw.name.into_inner(),
         description: raw.description,
         path: path.to_path_buf(),
         text: text.to_owned(),
-        vehicle_files,
-        constants,
-        logged,
-        inputs,
-        feed_start_s,
+        vehicle: DavemlSetup {
+            vehicle_files,
+            constants,
+            logged,
+            inputs,
+            feed_start_s,
+            trim,
+            check,
+            feedback_variables,
+            sites,
+        },
         earth,
         initial,
-        trim,
         wind,
         simulation,
+        feedback,
         stop,
         output,
-        check,
-        feedback,
-        feedback_variables,
-        sites,
     })
 }
 

@@ -123,7 +123,7 @@ pub fn parse(path: &str, s: &Scenario) -> Result<FieldPath, FieldPathError> {
         ["mass", "mass_kg"] => Field::Mass,
         ["geometry", "span_m"] => Field::Span,
         ["aero", coefficient, term] => {
-            let axes = s.aircraft.aero.force_axes;
+            let axes = s.vehicle.aircraft.aero.force_axes;
             let names: Vec<&str> = (0..6).map(|i| coefficient_name(i, axes)).collect();
             let Some(slot) = names.iter().position(|c| c == coefficient) else {
                 return Err(bad(
@@ -147,7 +147,7 @@ pub fn parse(path: &str, s: &Scenario) -> Result<FieldPath, FieldPathError> {
                     "`lift2` is only valid in CD of a force_axes = \"lift_drag\" aircraft",
                 ));
             }
-            let file_kind = s.aircraft.aero.kind;
+            let file_kind = s.vehicle.aircraft.aero.kind;
             if variable.model().is_some_and(|k| k != file_kind) {
                 return Err(bad(
                     path,
@@ -237,9 +237,9 @@ pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, Fie
                 .covering(value)
                 .map_err(|e| invalid(&format!("turbulence: {e}")))?;
             // Keep the analysis window inside the run.
-            let (w0, w1) = out.analysis.window_s;
+            let (w0, w1) = out.vehicle.analysis.window_s;
             if w1 > value {
-                out.analysis.window_s = if w0 < value {
+                out.vehicle.analysis.window_s = if w0 < value {
                     (w0, value)
                 } else {
                     (0.0, value)
@@ -259,7 +259,7 @@ pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, Fie
         } => {
             // The aircraft file's term: every model run (the common-practice legacy set
             // included) derives its data from it.
-            out.aircraft.aero.set_constant(
+            out.vehicle.aircraft.aero.set_constant(
                 *coefficient,
                 *variable,
                 value * unit.to_si_factor(),
@@ -268,14 +268,15 @@ pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, Fie
             );
         }
         Field::Mass => {
-            out.aircraft.mass = MassProperties::new(value, *s.aircraft.mass.components())
-                .map_err(|e| invalid(&e.to_string()))?;
+            out.vehicle.aircraft.mass =
+                MassProperties::new(value, *s.vehicle.aircraft.mass.components())
+                    .map_err(|e| invalid(&e.to_string()))?;
         }
         Field::Span => {
             if value <= 0.0 {
                 return Err(invalid("the span must be > 0"));
             }
-            out.aircraft.geometry.span_m = value;
+            out.vehicle.aircraft.geometry.span_m = value;
         }
     }
     Ok(out)

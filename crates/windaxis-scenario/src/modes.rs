@@ -57,13 +57,19 @@ pub struct Analysis {
 pub fn scenario_target(s: &Scenario) -> Option<TrimTarget> {
     match &s.initial {
         Initial::Trim { target, .. } => Some(*target),
-        Initial::State { .. } => s.aircraft.reference_condition.as_ref().map(|r| TrimTarget {
-            airspeed_mps: r.airspeed_mps,
-            altitude_m: r.altitude_m,
-            flight_path_rad: 0.0,
-            heading_rad: 0.0,
-            turn: Turn::Straight,
-        }),
+        Initial::State { .. } => {
+            s.vehicle
+                .aircraft
+                .reference_condition
+                .as_ref()
+                .map(|r| TrimTarget {
+                    airspeed_mps: r.airspeed_mps,
+                    altitude_m: r.altitude_m,
+                    flight_path_rad: 0.0,
+                    heading_rad: 0.0,
+                    turn: Turn::Straight,
+                })
+        }
     }
 }
 

@@ -234,17 +234,19 @@ pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
         atmosphere: UsStandard1976,
         wind: s.wind.clone(),
     };
-    s.models
+    s.vehicle
+        .models
         .iter()
         .map(|run| {
             let model = run.model.name();
-            let (data, description) = model_data(&s.aircraft.aero, run.model, &run.overrides);
-            let mut spec = s.aircraft.clone();
+            let (data, description) =
+                model_data(&s.vehicle.aircraft.aero, run.model, &run.overrides);
+            let mut spec = s.vehicle.aircraft.clone();
             spec.aero = data;
             let mut aircraft: Aircraft<DerivativeModel> = spec
                 .build()
                 .map_err(|source| PrepareError::Data { model, source })?;
-            aircraft.control_limits = s.control_limits;
+            aircraft.control_limits = s.vehicle.control_limits;
             let (initial_state, initial_controls, trim_point) = match &s.initial {
                 Initial::Trim { target, .. } => {
                     let p = trim(&aircraft, &environment, target)
@@ -256,7 +258,7 @@ pub fn prepare(s: &Scenario) -> Result<Vec<PreparedModel>, PrepareError> {
                     (rigid.to_vector(), *controls, None)
                 }
             };
-            let vehicle = Actuated::new(aircraft, s.actuator_time_constant_s);
+            let vehicle = Actuated::new(aircraft, s.vehicle.actuator_time_constant_s);
             let mut prepared = PreparedModel {
                 choice: run.model,
                 description,
@@ -384,14 +386,14 @@ fn flown_dynamics<const N: usize, E: EarthModel>(
     StateVector<N>,
 ) {
     let base = m.initial_controls;
-    let inputs = s.inputs.clone();
+    let inputs = s.vehicle.inputs.clone();
     let extra = initial_extra_states(&vehicle, &base);
     let mut dynamics = AircraftDynamics::new(
         environment,
         vehicle,
         ScheduleFn {
             function: move |t: f64| inputs.at(&base, t),
-            breakpoints_s: s.inputs.breakpoints_s(),
+            breakpoints_s: s.vehicle.inputs.breakpoints_s(),
         },
     );
     dynamics.euler_every_evaluation = s.stop.needs_euler();

@@ -201,30 +201,54 @@ pub struct Analysis {
     pub fit: Fit,
 }
 
-/// A validated scenario.
+/// A validated scenario of any vehicle kind: what it flies (`vehicle`: an
+/// [`AircraftSetup`], or a [`crate::daveml_scenario::DavemlSetup`]) and everything every
+/// scenario has, once. `Scenario` alone is an aircraft scenario (the default parameter); a DAVE-ML
+/// one is [`crate::daveml_scenario::DavemlScenario`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct Scenario {
+pub struct Scenario<V = AircraftSetup> {
     pub name: String,
     pub description: Option<String>,
     /// The scenario file and its text (attached to logs).
     pub path: PathBuf,
     pub text: String,
-    pub aircraft_path: PathBuf,
-    pub aircraft_text: String,
-    pub aircraft: AircraftSpec,
-    pub models: Vec<ModelRun>,
+    pub vehicle: V,
     pub initial: Initial,
     /// `[earth]`: the Earth model flown over (default: flat, standard gravity).
     pub earth: Earth,
     pub wind: WindField,
     pub simulation: Simulation,
+    /// `[[feedback]]` blocks, added to the pilot's inputs (an aircraft file's channels) or
+    /// driving variables (a DAVE-ML vehicle's).
+    pub feedback: Feedback,
+    /// `[stop]`: ground contact and limits on signals the vehicle has.
+    pub stop: Stop,
+    pub output: OutputSettings,
+}
+
+impl<V> Scenario<V> {
+    /// `out/<the scenario file's stem>.<extension>`: where a command writes what neither the
+    /// command line nor `[output]` names.
+    pub fn default_output(&self, extension: &str) -> PathBuf {
+        let stem = self
+            .path
+            .file_stem()
+            .map_or("run".into(), |n| n.to_string_lossy().into_owned());
+        PathBuf::from("out").join(format!("{stem}.{extension}"))
+    }
+}
+
+/// What an aircraft scenario flies: the aircraft file, its model sets, the scripted inputs on
+/// its channels, its control limits and actuators, and the fit `compare` makes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AircraftSetup {
+    pub aircraft_path: PathBuf,
+    pub aircraft_text: String,
+    pub aircraft: AircraftSpec,
+    pub models: Vec<ModelRun>,
     pub inputs: ChannelInputs,
     /// The aircraft's limits with the scenario's overrides applied.
     pub control_limits: ControlLimits,
     pub actuator_time_constant_s: f64,
-    /// `[[feedback]]` blocks, added to the pilot's inputs.
-    pub feedback: Feedback,
-    pub stop: Stop,
-    pub output: OutputSettings,
     pub analysis: Analysis,
 }

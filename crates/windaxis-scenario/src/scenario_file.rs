@@ -28,8 +28,8 @@ use crate::initial_file::validate_initial;
 use crate::inputs_file::validate_inputs;
 use crate::outputs::Output;
 use crate::scenario::{
-    Analysis, ChannelInputs, DEFAULT_START_TIME_UNIX_NS, Fit, Integrator, ModelRun, ModelSet,
-    OutputSettings, Override, Scenario, SignalLimit, Simulation, Stop, VehicleKind,
+    AircraftSetup, Analysis, ChannelInputs, DEFAULT_START_TIME_UNIX_NS, Fit, Integrator, ModelRun,
+    ModelSet, OutputSettings, Override, Scenario, SignalLimit, Simulation, Stop, VehicleKind,
 };
 use crate::units::{DEG_PER_RAD, RAD_PER_DEG};
 use crate::wind_file::WindContext;
@@ -256,21 +256,23 @@ impl ScenarioRaw {
             description: self.description,
             path: path.to_path_buf(),
             text: ctx.text.to_owned(),
-            aircraft_path,
-            aircraft_text,
-            aircraft,
-            models,
+            vehicle: AircraftSetup {
+                aircraft_path,
+                aircraft_text,
+                aircraft,
+                models,
+                inputs,
+                control_limits,
+                actuator_time_constant_s,
+                analysis,
+            },
             initial,
             earth,
             wind,
             simulation,
-            inputs,
-            control_limits,
-            actuator_time_constant_s,
             feedback,
             stop,
             output,
-            analysis,
         })
     }
 }

@@ -117,7 +117,7 @@ pub fn run_settings(s: &Scenario) -> BTreeMap<String, String> {
     m.insert("scenario_file".into(), s.path.display().to_string());
     m.insert(
         "aircraft_file".into(),
-        s.aircraft_path.display().to_string(),
+        s.vehicle.aircraft_path.display().to_string(),
     );
     m.insert("duration_s".into(), s.simulation.duration_s.to_string());
     match &s.simulation.integrator {
@@ -155,13 +155,14 @@ pub fn run_settings(s: &Scenario) -> BTreeMap<String, String> {
     }
     m.insert(
         "models".into(),
-        s.models
+        s.vehicle
+            .models
             .iter()
             .map(|r| r.model.name())
             .collect::<Vec<_>>()
             .join(","),
     );
-    for r in &s.models {
+    for r in &s.vehicle.models {
         m.insert(
             format!("model_set.{}", r.model.name()),
             r.model.summary().to_string(),
@@ -224,9 +225,9 @@ impl McapSink {
             .collect();
         log.attach(&file_name(&s.path), "application/toml", s.text.as_bytes())?;
         log.attach(
-            &file_name(&s.aircraft_path),
+            &file_name(&s.vehicle.aircraft_path),
             "application/toml",
-            s.aircraft_text.as_bytes(),
+            s.vehicle.aircraft_text.as_bytes(),
         )?;
         log.metadata("windaxis.run", &run_settings(s))?;
         let mut models_meta = BTreeMap::new();
@@ -254,11 +255,11 @@ impl McapSink {
         }
         let mut scheduled = Vec::new();
         for (channel, signal) in [
-            ("elevator", &s.inputs.elevator),
-            ("aileron", &s.inputs.aileron),
-            ("rudder", &s.inputs.rudder),
-            ("flap", &s.inputs.flap),
-            ("throttle", &s.inputs.throttle),
+            ("elevator", &s.vehicle.inputs.elevator),
+            ("aileron", &s.vehicle.inputs.aileron),
+            ("rudder", &s.vehicle.inputs.rudder),
+            ("flap", &s.vehicle.inputs.flap),
+            ("throttle", &s.vehicle.inputs.throttle),
         ] {
             for c in &signal.components {
                 scheduled.push((c.start_s(), format!("input start on {channel}: {c:?}")));

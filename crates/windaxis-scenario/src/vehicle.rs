@@ -143,6 +143,7 @@ fn reference_of(spec: &AircraftSpec) -> Option<(f64, f64)> {
 /// the aircraft's own for an explicit initial state).
 pub fn vehicle_from_scenario(s: &Scenario, model: ModelSet) -> Result<Vehicle, VehicleError> {
     let overrides = s
+        .vehicle
         .models
         .iter()
         .find(|r| r.model == model)
@@ -150,11 +151,11 @@ pub fn vehicle_from_scenario(s: &Scenario, model: ModelSet) -> Result<Vehicle, V
         .unwrap_or_default();
     let reference = match &s.initial {
         Initial::Trim { target, .. } => Some((target.airspeed_mps, target.altitude_m)),
-        Initial::State { .. } => reference_of(&s.aircraft),
+        Initial::State { .. } => reference_of(&s.vehicle.aircraft),
     };
     let mut v = build(
-        s.aircraft.clone(),
-        &s.aircraft_path,
+        s.vehicle.aircraft.clone(),
+        &s.vehicle.aircraft_path,
         model,
         &overrides,
         Environment {
@@ -165,9 +166,9 @@ pub fn vehicle_from_scenario(s: &Scenario, model: ModelSet) -> Result<Vehicle, V
         reference,
     )?;
     v.round_earth_note = round_earth_note(s);
-    v.aircraft.control_limits = s.control_limits;
+    v.aircraft.control_limits = s.vehicle.control_limits;
     v.feedback = s.feedback.clone();
-    v.actuator_time_constant_s = s.actuator_time_constant_s;
+    v.actuator_time_constant_s = s.vehicle.actuator_time_constant_s;
     Ok(v)
 }
 

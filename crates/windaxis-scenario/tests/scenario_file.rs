@@ -434,17 +434,20 @@ fn full_scenario_converts_every_table_to_si() {
         std::fs::read_to_string(dir.join("full.toml")).unwrap()
     );
     let aircraft = dir.join("../aircraft/glider.toml");
-    assert_eq!(s.aircraft_path, aircraft);
-    assert_eq!(s.aircraft_text, std::fs::read_to_string(&aircraft).unwrap());
-    assert_eq!(s.aircraft, load_aircraft(&aircraft).unwrap());
+    assert_eq!(s.vehicle.aircraft_path, aircraft);
+    assert_eq!(
+        s.vehicle.aircraft_text,
+        std::fs::read_to_string(&aircraft).unwrap()
+    );
+    assert_eq!(s.vehicle.aircraft, load_aircraft(&aircraft).unwrap());
 
     // [models]: in the order of `run`; overrides per rad, in file order.
-    assert_eq!(s.models.len(), 3);
-    assert_eq!(s.models[0].model, ModelSet::Legacy);
-    assert_eq!(s.models[2].model, ModelSet::CommonPractice);
-    assert!(s.models[2].overrides.is_empty());
+    assert_eq!(s.vehicle.models.len(), 3);
+    assert_eq!(s.vehicle.models[0].model, ModelSet::Legacy);
+    assert_eq!(s.vehicle.models[2].model, ModelSet::CommonPractice);
+    assert!(s.vehicle.models[2].overrides.is_empty());
     assert_eq!(
-        s.models[0].overrides,
+        s.vehicle.models[0].overrides,
         [Override {
             field: "aero.Cm.alphadot_per_rad".into(),
             coefficient: PITCH,
@@ -452,9 +455,9 @@ fn full_scenario_converts_every_table_to_si() {
             value: -5.0,
         }]
     );
-    assert_eq!(s.models[1].model, ModelSet::Corrected);
+    assert_eq!(s.vehicle.models[1].model, ModelSet::Corrected);
     assert_eq!(
-        s.models[1].overrides,
+        s.vehicle.models[1].overrides,
         [
             Override {
                 field: "aero.Cn.r2_per_rad".into(),
@@ -512,7 +515,7 @@ fn full_scenario_converts_every_table_to_si() {
 
     // [[inputs]]
     assert_eq!(
-        s.inputs.rudder,
+        s.vehicle.inputs.rudder,
         Signal {
             components: vec![Component::Doublet {
                 start_s: 1.0,
@@ -523,7 +526,7 @@ fn full_scenario_converts_every_table_to_si() {
         }
     );
     assert_eq!(
-        s.inputs.throttle,
+        s.vehicle.inputs.throttle,
         Signal {
             components: vec![Component::Step {
                 start_s: 2.0,
@@ -533,13 +536,15 @@ fn full_scenario_converts_every_table_to_si() {
         }
     );
     assert!(
-        s.inputs.elevator.is_empty() && s.inputs.aileron.is_empty() && s.inputs.flap.is_empty()
+        s.vehicle.inputs.elevator.is_empty()
+            && s.vehicle.inputs.aileron.is_empty()
+            && s.vehicle.inputs.flap.is_empty()
     );
-    assert_eq!(s.inputs.breakpoints_s(), [1.0, 1.5, 2.0]);
+    assert_eq!(s.vehicle.inputs.breakpoints_s(), [1.0, 1.5, 2.0]);
 
     // [controls]: merged into the aircraft's limits.
-    assert_eq!(s.actuator_time_constant_s, 0.1);
-    let c = &s.control_limits;
+    assert_eq!(s.vehicle.actuator_time_constant_s, 0.1);
+    let c = &s.vehicle.control_limits;
     assert_eq!(
         c.elevator,
         ChannelLimits {
@@ -557,7 +562,7 @@ fn full_scenario_converts_every_table_to_si() {
         }
     );
     assert_eq!(c.aileron, ChannelLimits::unlimited());
-    assert_eq!(c.rudder, s.aircraft.control_limits.rudder);
+    assert_eq!(c.rudder, s.vehicle.aircraft.control_limits.rudder);
 
     // [stop]
     assert!(!s.stop.ground_contact);
@@ -590,7 +595,7 @@ fn full_scenario_converts_every_table_to_si() {
     );
 
     // [analysis]
-    let a = &s.analysis;
+    let a = &s.vehicle.analysis;
     assert_eq!(
         (a.signal, a.signal_name.as_str(), a.window_s, a.fit),
         (
@@ -607,6 +612,7 @@ fn minimal_scenario_takes_the_documented_defaults() {
     let s = good("minimal");
     assert_eq!(s.description, None);
     let models: Vec<(ModelSet, usize)> = s
+        .vehicle
         .models
         .iter()
         .map(|m| (m.model, m.overrides.len()))
@@ -635,9 +641,9 @@ fn minimal_scenario_takes_the_documented_defaults() {
     assert_eq!(s.simulation.integrator, Integrator::Rk4 { step_s: 0.01 });
     assert_eq!(s.simulation.start_time_unix_ns, DEFAULT_START_TIME_UNIX_NS);
     assert_eq!(DEFAULT_START_TIME_UNIX_NS, 946_728_000 * 1_000_000_000);
-    assert!(s.inputs.breakpoints_s().is_empty());
-    assert_eq!(s.control_limits, s.aircraft.control_limits);
-    assert_eq!(s.actuator_time_constant_s, 0.05);
+    assert!(s.vehicle.inputs.breakpoints_s().is_empty());
+    assert_eq!(s.vehicle.control_limits, s.vehicle.aircraft.control_limits);
+    assert_eq!(s.vehicle.actuator_time_constant_s, 0.05);
     assert!(s.stop.ground_contact && s.stop.limits.is_empty());
     let o = &s.output;
     assert_eq!((&o.mcap, &o.csv), (&None, &None));
@@ -649,7 +655,7 @@ fn minimal_scenario_takes_the_documented_defaults() {
         ),
         (50.0, 37.4, -122.1)
     );
-    let a = &s.analysis;
+    let a = &s.vehicle.analysis;
     assert_eq!(
         (a.signal, a.signal_name.as_str(), a.window_s, a.fit),
         (Output::Beta, "beta_deg", (0.0, 10.0), Fit::DampedSinusoid)
@@ -659,7 +665,7 @@ fn minimal_scenario_takes_the_documented_defaults() {
 #[test]
 fn state_scenario_with_adaptive_integrator_and_wind_vector() {
     let s = good("state");
-    let models: Vec<ModelSet> = s.models.iter().map(|m| m.model).collect();
+    let models: Vec<ModelSet> = s.vehicle.models.iter().map(|m| m.model).collect();
     assert_eq!(models, [ModelSet::Corrected]);
     assert_eq!(
         s.initial,
@@ -702,14 +708,14 @@ fn state_scenario_with_adaptive_integrator_and_wind_vector() {
     assert_eq!(s.simulation.start_time_unix_ns, 1_234_567_890_000_000_000);
     // Off the 0.01 s grid, which only RK4 needs.
     assert_eq!(
-        s.inputs.elevator.components,
+        s.vehicle.inputs.elevator.components,
         [Component::Doublet {
             start_s: 1.005,
             width_s: 0.333,
             amplitude: DEG
         }]
     );
-    assert_eq!(s.analysis.window_s, (0.0, 12.345));
+    assert_eq!(s.vehicle.analysis.window_s, (0.0, 12.345));
 }
 
 #[test]
@@ -759,10 +765,10 @@ fn model_sets_in_run_and_their_overrides() {
         "[models]\nrun = [\"common-practice\", \"legacy\"]\n[models.common-practice.overrides]\n\"aero.Cn.r_per_rad\" = -0.2\n",
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let sets: Vec<ModelSet> = s.models.iter().map(|m| m.model).collect();
+    let sets: Vec<ModelSet> = s.vehicle.models.iter().map(|m| m.model).collect();
     assert_eq!(sets, [ModelSet::CommonPractice, ModelSet::Legacy]);
-    assert_eq!(s.models[0].overrides[0].variable, Variable::R);
-    assert_eq!(s.models[0].overrides[0].value, -0.2);
+    assert_eq!(s.vehicle.models[0].overrides[0].variable, Variable::R);
+    assert_eq!(s.vehicle.models[0].overrides[0].value, -0.2);
     // The split's keys are not the common-practice set's.
     let e = inline(
         "[models]\nrun = [\"common-practice\"]\n[models.common-practice.overrides]\n\"aero.Cn.r1_per_rad\" = -0.2\n",
@@ -774,7 +780,7 @@ fn model_sets_in_run_and_their_overrides() {
         "{e}"
     );
     let s = inline("[models]\nrun = [\"common_practice\"]\n").unwrap();
-    assert_eq!(s.models[0].model, ModelSet::CommonPractice);
+    assert_eq!(s.vehicle.models[0].model, ModelSet::CommonPractice);
     let e = inline("[models]\nrun = [\"both\"]\n").unwrap_err();
     assert_eq!(e.field, "models.run[0]");
     assert!(e.reason.contains("names several model sets"), "{e}");
@@ -793,7 +799,7 @@ fn override_keys_may_be_quoted_dotted_or_sub_tables() {
     for form in forms {
         let s = inline(form).unwrap_or_else(|e| panic!("{form}: {e}"));
         assert_eq!(
-            s.models[0].overrides,
+            s.vehicle.models[0].overrides,
             [Override {
                 field: "aero.Cn.r2_per_rad".into(),
                 coefficient: YAW,
@@ -840,8 +846,8 @@ fn inputs_may_be_an_inline_array() {
         "  { channel = \"rudder\", kind = \"step\", start_s = 1, amplitude_deg = 2 },\n  { channel = \"throttle\", kind = \"pulse\", start_s = 2, width_s = 1, amplitude = 0.1 },\n",
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(s.inputs.rudder.value(1.0), 2.0 * DEG);
-    assert_eq!(s.inputs.throttle.value(2.5), 0.1);
+    assert_eq!(s.vehicle.inputs.rudder.value(1.0), 2.0 * DEG);
+    assert_eq!(s.vehicle.inputs.throttle.value(2.5), 0.1);
     let e = scenario(
         "  { channel = \"rudder\", kind = \"step\", start_s = 1, amplitude_deg = 2 },\n  { channel = \"rudder\", kind = \"step\", start_s = 1.001, amplitude_deg = 2 },\n",
     )
@@ -862,10 +868,13 @@ fn switch_after_and_its_errors() {
     let step =
         "[[inputs]]\nchannel = \"rudder\"\nkind = \"step\"\nstart_s = 1.0\namplitude_deg = 2.0\n";
     let s = inline(&format!("{step}switch = \"after\"\n")).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(s.inputs.rudder.switch, Switch::After);
-    assert_eq!(s.inputs.rudder.value(1.0), 0.0);
-    assert_eq!(s.inputs.rudder.value(1.0 + 1e-9), 2.0 * DEG);
-    assert_eq!(inline(step).unwrap().inputs.rudder.value(1.0), 2.0 * DEG);
+    assert_eq!(s.vehicle.inputs.rudder.switch, Switch::After);
+    assert_eq!(s.vehicle.inputs.rudder.value(1.0), 0.0);
+    assert_eq!(s.vehicle.inputs.rudder.value(1.0 + 1e-9), 2.0 * DEG);
+    assert_eq!(
+        inline(step).unwrap().vehicle.inputs.rudder.value(1.0),
+        2.0 * DEG
+    );
     // A second entry on the rudder without `switch` ("at") disagrees: refused at its `kind`.
     let e = inline(&format!("{step}switch = \"after\"\n{step}")).unwrap_err();
     assert_eq!(e.field, "inputs[1].kind", "{e}");
@@ -903,7 +912,7 @@ fn trim_keys_are_errors_in_state_mode() {
 #[test]
 fn every_input_kind_gives_its_signal() {
     let s = good("inputs");
-    let i = &s.inputs;
+    let i = &s.vehicle.inputs;
     let d = DEG;
     // elevator: step 2° at 1 s + sine 1° at 0.5 Hz, phase 90°, from 5 s for 4 s.
     for (t, v) in [
@@ -1051,8 +1060,11 @@ fn documented_example_scenario_parses() {
     let text = &body[open..open + close];
     let s = parse_scenario(text, &root.join("scenarios/example.toml"))
         .unwrap_or_else(|e| panic!("{e}\n{text}"));
-    assert_eq!(s.aircraft_path, root.join("scenarios/aircraft/navion.toml"));
-    assert!(!s.inputs.rudder.is_empty());
+    assert_eq!(
+        s.vehicle.aircraft_path,
+        root.join("scenarios/aircraft/navion.toml")
+    );
+    assert!(!s.vehicle.inputs.rudder.is_empty());
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -181,7 +181,7 @@ fn inputs_drive_channels_or_variables_by_vehicle_kind() {
         )
     };
     let s = aircraft("channel = \"rudder\"\namplitude_deg = 2.0\n").unwrap();
-    assert_eq!(s.inputs.rudder.value(1.0), 2f64.to_radians());
+    assert_eq!(s.vehicle.inputs.rudder.value(1.0), 2f64.to_radians());
     let e = aircraft("variable = \"rudderDeflection\"\namplitude = 2.0\n").unwrap_err();
     assert_eq!(e.field, "inputs[0].variable", "{e}");
     assert!(e.reason.contains("`channel`"), "{e}");

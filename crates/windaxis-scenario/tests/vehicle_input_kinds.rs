@@ -75,7 +75,8 @@ fn line_of(text: &str, prefix: &str, n: usize) -> usize {
 }
 
 fn signal_of<'a>(s: &'a DavemlScenario, variable: &str) -> &'a Signal {
-    &s.inputs
+    &s.vehicle
+        .inputs
         .iter()
         .find(|d| d.target == InputTarget::Variable(variable.to_owned()))
         .unwrap_or_else(|| panic!("no input on {variable}"))
@@ -114,12 +115,15 @@ fn every_kind_on_a_variable_is_the_kind_on_a_channel() {
             "[[inputs]]\nchannel = \"throttle\"\n{body}amplitude = 0.25\n"
         ))
         .unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(v.inputs.len(), 1);
+        assert_eq!(v.vehicle.inputs.len(), 1);
         assert_eq!(
-            v.inputs[0].target,
+            v.vehicle.inputs[0].target,
             InputTarget::Variable("altitudeMslCommand".to_owned())
         );
-        assert_eq!(v.inputs[0].signal, a.inputs.throttle, "{body}");
+        assert_eq!(
+            v.vehicle.inputs[0].signal, a.vehicle.inputs.throttle,
+            "{body}"
+        );
     }
 }
 
@@ -141,7 +145,7 @@ fn sine_and_3211_on_variables_follow_their_definitions() {
         return;
     };
     // Entries on the same variable sum: two variables, altitude with two components.
-    assert_eq!(v.inputs.len(), 2);
+    assert_eq!(v.vehicle.inputs.len(), 2);
     let altitude = signal_of(&v, "altitudeMslCommand");
     assert_eq!(altitude.components.len(), 2);
     // 100 ft from 5 s; + 50 sin(2π · 0.1 Hz · (t − 20 s) + 30°) on [20 s, 50 s).
@@ -182,11 +186,15 @@ fn sine_and_3211_on_variables_follow_their_definitions() {
     for t in [20.0, 22.5, 37.3, 50.0, 60.0, 66.0, 70.0, 72.0, 74.0] {
         // The variable's sine, less the step, in degrees.
         assert_close(
-            a.inputs.rudder.value(t),
+            a.vehicle.inputs.rudder.value(t),
             (altitude.value(t) - 100.0) * DEG,
             1e-14,
         );
-        assert_close(a.inputs.aileron.value(t), course.value(t) * DEG, 1e-15);
+        assert_close(
+            a.vehicle.inputs.aileron.value(t),
+            course.value(t) * DEG,
+            1e-15,
+        );
     }
 }
 

@@ -118,7 +118,7 @@ pub fn parse(text: &str, file: &str, s: &Scenario) -> Result<SweepFile, FileErro
         out.monte_carlo = Some(MonteCarlo { runs, seed, vary });
     }
     if let Some(specs) = &raw.metrics {
-        let axes = s.aircraft.aero.force_axes;
+        let axes = s.vehicle.aircraft.aero.force_axes;
         let (mut signals, mut modes) = (Vec::new(), Vec::new());
         for (i, spec) in specs.iter().enumerate() {
             match parse_metric(spec.get_ref(), axes)

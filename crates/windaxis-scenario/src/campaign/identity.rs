@@ -78,12 +78,13 @@ impl CampaignIdentity {
                 .path
                 .file_name()
                 .map_or(String::new(), |n| n.to_string_lossy().into_owned()),
-            scenario_hash: fnv1a64(&[s.text.as_bytes(), s.aircraft_text.as_bytes()]),
+            scenario_hash: fnv1a64(&[s.text.as_bytes(), s.vehicle.aircraft_text.as_bytes()]),
             definition_hash: fnv1a64(&[definition.as_bytes()]),
             seed: c.monte_carlo.as_ref().map(|m| m.seed),
             runs: c.run_count(),
             shard: format!("{}/{}", shard.k, shard.n),
             models: s
+                .vehicle
                 .models
                 .iter()
                 .map(|m| m.model.name())

@@ -431,6 +431,7 @@ impl Campaign {
                 index,
                 values: values.clone(),
                 models: s
+                    .vehicle
                     .models
                     .iter()
                     .map(|m| ModelResult {
@@ -456,12 +457,10 @@ impl Campaign {
                 Err(e) => return failed_all(e.to_string()),
             }
         }
-        let mut models = Vec::with_capacity(scenario.models.len());
-        for m in &scenario.models {
-            let one = Scenario {
-                models: vec![m.clone()],
-                ..scenario.clone()
-            };
+        let mut models = Vec::with_capacity(scenario.vehicle.models.len());
+        for m in &scenario.vehicle.models {
+            let mut one = scenario.clone();
+            one.vehicle.models = vec![m.clone()];
             let flown = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 self.fly_model(&one, index, options)
             }));
@@ -503,7 +502,7 @@ impl Campaign {
         let interrupt = &options.interrupt;
         let end = match &options.mcap_dir {
             Some(dir) => {
-                let path = dir.join(run_log_name(index, one.models[0].model.name()));
+                let path = dir.join(run_log_name(index, one.vehicle.models[0].model.name()));
                 let mut log = McapSink::create(&path, one, &prepared)
                     .map_err(|source| FlightError::Log { path, source })?;
                 let end = fly(
