@@ -12,11 +12,34 @@ use windaxis_scenario::daveml_trim::TrimResult;
 use windaxis_scenario::nesc::{self, CaseReport, Floors, Reference, Table};
 use windaxis_scenario::run::StopReason;
 
+use serde_json::json;
+
 use crate::Failure;
 use crate::outputs::{Kind, Plan, create_parent};
+use windaxis_scenario::field_path::TrimChange;
 
 pub fn load(path: &Path) -> Result<DavemlScenario, Failure> {
     load_daveml_scenario(path).map_err(|e| Failure::input(e.to_string()))
+}
+
+/// Options of aircraft files only, refused (exit 2) for a DAVE-ML vehicle scenario: `given`
+/// pairs each option with whether it was given.
+pub fn refuse_aircraft_options(path: &Path, given: &[(&str, bool)]) -> Result<(), Failure> {
+    match given.iter().find(|(_, set)| *set) {
+        Some((option, _)) => Err(Failure::input(format!(
+            "{}: {option} is for aircraft files and scenarios; a DAVE-ML vehicle is one model, trimmed wings level at its [initial] condition (which --airspeed-mps, --altitude-m and --flight-path-deg change)",
+            path.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// The scenario at `path` with `change` applied to its trim condition.
+pub fn retrimmed(path: &Path, change: &TrimChange) -> Result<DavemlScenario, Failure> {
+    let s = load(path)?;
+    change
+        .applied_to(&s)
+        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))
 }
 
 /// A `[check]` reference found nowhere does not stop the commands that do not compare.
@@ -137,6 +160,60 @@ pub fn validate(path: &Path) -> Result<(), Failure> {
         "  {}",
         initial_air_data_text(&case).map_err(|e| Failure::input(e.to_string()))?
     );
+    Ok(())
+}
+
+/// `windaxis trim` of a DAVE-ML vehicle scenario: its trim (with `change`), printed or as JSON.
+pub fn trim(
+    path: &Path,
+    change: &TrimChange,
+    model_given: bool,
+    json_out: bool,
+) -> Result<(), Failure> {
+    refuse_aircraft_options(
+        path,
+        &[
+            ("--model", model_given),
+            ("--bank-deg", change.bank_deg.is_some()),
+            ("--turn-rate-dps", change.turn_rate_dps.is_some()),
+        ],
+    )?;
+    let s = retrimmed(path, change)?;
+    let case = prepared(&s)?;
+    let Some(t) = &case.trim else {
+        return Err(Failure::input(format!(
+            "{}: [initial] is an explicit state: nothing to trim (a DAVE-ML trim is [initial] mode = \"trim\" with a [trim] table)",
+            path.display()
+        )));
+    };
+    if json_out {
+        let adjusted: Vec<serde_json::Value> = t
+            .adjusted
+            .iter()
+            .map(|(name, value, units)| json!({"variable": name, "value": value, "units": units}))
+            .collect();
+        let r = &t.residual;
+        let out = json!({
+            "scenario": s.name,
+            "alpha_deg": t.alpha_rad.to_degrees(),
+            "adjusted": adjusted,
+            "residuals": {
+                "u_dot_mps2": r[0], "v_dot_mps2": r[1], "w_dot_mps2": r[2],
+                "p_dot_rps2": r[3], "q_dot_rps2": r[4], "r_dot_rps2": r[5],
+            },
+            "iterations": t.iterations,
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).expect("JSON of numbers")
+        );
+    } else {
+        println!("{}: {}", s.name, trim_text(t));
+        println!(
+            "  {}",
+            initial_air_data_text(&case).map_err(|e| Failure::input(e.to_string()))?
+        );
+    }
     Ok(())
 }
 

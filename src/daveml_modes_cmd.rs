@@ -9,8 +9,8 @@ use serde_json::{Value, json};
 use windaxis_scenario::check_case::vehicle_poles;
 
 use crate::Failure;
-use crate::check_case_cmd::{load, prepared};
-use crate::modes_cmd::ConditionArgs;
+use crate::check_case_cmd::{prepared, refuse_aircraft_options, retrimmed};
+use crate::modes_cmd::TrimChange;
 
 /// The frame of the linearised states (the poles do not depend on it at an equilibrium).
 const STATES: &str = "the integrator's: position and velocity in the Earth model's frame (inertial, Earth-centred on the round models), attitude quaternion, body rates, then the vehicle's own states";
@@ -29,30 +29,26 @@ fn shown(mut poles: Vec<(Complex<f64>, String)>) -> Vec<(Complex<f64>, String)> 
     poles
 }
 
-/// The poles at the scenario's own condition: the options that set an aircraft's trim
-/// condition, sweep it or write its matrices are refused (exit 2).
+/// The poles at the scenario's condition, or at its trim condition with `--airspeed-mps`,
+/// `--altitude-m` or `--flight-path-deg` changed; the options of aircraft files only (a turn, a
+/// sweep, the matrices) are refused (exit 2).
 pub fn run(
     path: &Path,
-    condition: &ConditionArgs,
+    condition: &TrimChange,
     sweeps: &[String],
     csv_dir: Option<&Path>,
     json_out: bool,
 ) -> Result<(), Failure> {
-    let given = [
-        ("--airspeed-mps", condition.airspeed_mps.is_some()),
-        ("--altitude-m", condition.altitude_m.is_some()),
-        ("--bank-deg", condition.bank_deg.is_some()),
-        ("--flight-path-deg", condition.flight_path_deg.is_some()),
-        ("--sweep", !sweeps.is_empty()),
-        ("--csv-dir", csv_dir.is_some()),
-    ];
-    if let Some((option, _)) = given.iter().find(|(_, set)| *set) {
-        return Err(Failure::input(format!(
-            "{}: {option} is for aircraft files and scenarios; a DAVE-ML vehicle scenario is analysed at its own [initial] condition (edit it, or its [trim])",
-            path.display()
-        )));
-    }
-    let s = load(path)?;
+    refuse_aircraft_options(
+        path,
+        &[
+            ("--bank-deg", condition.bank_deg.is_some()),
+            ("--turn-rate-dps", condition.turn_rate_dps.is_some()),
+            ("--sweep", !sweeps.is_empty()),
+            ("--csv-dir", csv_dir.is_some()),
+        ],
+    )?;
+    let s = retrimmed(path, condition)?;
     let case = prepared(&s)?;
     let poles = vehicle_poles(&s, &case.dynamics, &case.initial_state)
         .map_err(|e| Failure::run(format!("{}: {e}", path.display())))?;

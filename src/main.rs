@@ -19,7 +19,7 @@ mod scenario_cmd;
 mod sweep_cmd;
 mod vehicle;
 
-use vehicle::{ModelSelection, ModelSet, load_vehicle, parse_selection, parse_set};
+use vehicle::{ModelSelection, ModelSet, parse_selection, parse_set};
 
 #[derive(Parser)]
 #[command(
@@ -102,19 +102,22 @@ enum Command {
         /// Scenario file: an aircraft scenario or a DAVE-ML vehicle scenario.
         scenario: PathBuf,
     },
-    /// Trim an aircraft for straight flight or a steady coordinated turn.
+    /// Trim an aircraft for straight flight or a steady coordinated turn, or a DAVE-ML vehicle
+    /// for its scenario's wings-level condition.
     #[command(
-        after_help = "Examples:\n  windaxis trim scenarios/aircraft/navion.toml --airspeed-mps 53.6 --altitude-m 0\n  windaxis trim scenarios/aircraft/gtm_t2.toml --airspeed-mps 45 --altitude-m 0 --bank-deg 30 --model common-practice --json"
+        after_help = "Examples:\n  windaxis trim scenarios/aircraft/navion.toml --airspeed-mps 53.6 --altitude-m 0\n  windaxis trim scenarios/aircraft/gtm_t2.toml --airspeed-mps 45 --altitude-m 0 --bank-deg 30 --model common-practice --json\n  windaxis trim scenarios/steady_turn_entry.toml\n  windaxis trim scenarios/nesc/atmos_11_trim_check_subsonic_f16.toml --airspeed-mps 200 --json"
     )]
     Trim {
-        /// Aircraft file (TOML, docs/scenario-format.md).
+        /// An aircraft file, an aircraft scenario (its aircraft, overrides, wind and trim
+        /// condition) or a DAVE-ML vehicle scenario (its [initial] trim and [trim] table).
         aircraft: PathBuf,
-        /// True airspeed, m/s.
+        /// True airspeed, m/s. Default: the scenario's trim condition, else the aircraft file's
+        /// [reference_condition].
         #[arg(long)]
-        airspeed_mps: f64,
-        /// Altitude above mean sea level, m.
+        airspeed_mps: Option<f64>,
+        /// Altitude above mean sea level, m (default as for --airspeed-mps).
         #[arg(long)]
-        altitude_m: f64,
+        altitude_m: Option<f64>,
         /// Bank angle of a steady coordinated turn.
         #[arg(long, conflicts_with = "turn_rate_dps")]
         bank_deg: Option<f64>,
@@ -126,14 +129,14 @@ enum Command {
         #[arg(
             long = "flight-path-deg",
             alias = "gamma-deg",
-            value_name = "FLIGHT_PATH_DEG",
-            default_value_t = 0.0
+            value_name = "FLIGHT_PATH_DEG"
         )]
-        gamma_deg: f64,
-        /// Model set: corrected (the split model), legacy (the exact Bryan model, α̇/β̇ terms
-        /// included), common-practice (forced-oscillation values on body rates, no α̇/β̇ terms).
-        #[arg(long, value_parser = parse_set, default_value = "corrected")]
-        model: ModelSet,
+        gamma_deg: Option<f64>,
+        /// Model set of an aircraft file: corrected (the split model, the default), legacy (the
+        /// exact Bryan model, α̇/β̇ terms included), common-practice (forced-oscillation values on
+        /// body rates, no α̇/β̇ terms).
+        #[arg(long, value_parser = parse_set)]
+        model: Option<ModelSet>,
         /// Print the result as JSON.
         #[arg(long)]
         json: bool,
@@ -308,16 +311,25 @@ fn main() -> ExitCode {
             gamma_deg,
             model,
             json,
-        } => trim(
-            &aircraft,
-            airspeed_mps,
-            altitude_m,
-            bank_deg,
-            turn_rate_dps,
-            gamma_deg,
-            model,
-            json,
-        ),
+        } => {
+            let change = modes_cmd::TrimChange {
+                airspeed_mps,
+                altitude_m,
+                bank_deg,
+                turn_rate_dps,
+                flight_path_deg: gamma_deg,
+            };
+            if scenario_cmd::is_daveml(&aircraft) {
+                check_case_cmd::trim(&aircraft, &change, model.is_some(), json)
+            } else {
+                trim(
+                    &aircraft,
+                    &change,
+                    model.unwrap_or(ModelSet::Corrected),
+                    json,
+                )
+            }
+        }
         Command::Convert {
             aircraft,
             to,
@@ -337,10 +349,11 @@ fn main() -> ExitCode {
             json,
             csv_dir,
         } => {
-            let condition = modes_cmd::ConditionArgs {
+            let condition = modes_cmd::TrimChange {
                 airspeed_mps,
                 altitude_m,
                 bank_deg,
+                turn_rate_dps: None,
                 flight_path_deg,
             };
             if !sweeps.is_empty() && (json || csv_dir.is_some()) {
@@ -375,35 +388,14 @@ fn main() -> ExitCode {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// `windaxis trim` of an aircraft file or aircraft scenario.
 fn trim(
-    aircraft: &Path,
-    airspeed_mps: f64,
-    altitude_m: f64,
-    bank_deg: Option<f64>,
-    turn_rate_dps: Option<f64>,
-    gamma_deg: f64,
+    path: &Path,
+    change: &modes_cmd::TrimChange,
     model: ModelSet,
     json: bool,
 ) -> Result<(), Failure> {
-    use windaxis_analysis::trim::{TrimTarget, Turn};
-    let vehicle = load_vehicle(aircraft, model)?;
-    let turn = match (bank_deg, turn_rate_dps) {
-        (Some(b), _) => Turn::Bank {
-            bank_rad: b.to_radians(),
-        },
-        (None, Some(r)) => Turn::Rate {
-            turn_rate_rps: r.to_radians(),
-        },
-        (None, None) => Turn::Straight,
-    };
-    let target = TrimTarget {
-        airspeed_mps,
-        altitude_m,
-        flight_path_rad: gamma_deg.to_radians(),
-        heading_rad: 0.0,
-        turn,
-    };
+    let (vehicle, target) = modes_cmd::vehicle_and_target(path, model, change)?;
     let point = vehicle.trim(&target)?;
     if json {
         println!(

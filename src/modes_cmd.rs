@@ -18,8 +18,9 @@ pub use windaxis_scenario::modes::{
 
 use crate::Failure;
 use crate::vehicle::{
-    ModelSelection, ModelSet, is_scenario, load_vehicle, trim_json, vehicle_from_scenario,
+    ModelSelection, ModelSet, Vehicle, is_scenario, load_vehicle, trim_json, vehicle_from_scenario,
 };
+pub use windaxis_scenario::field_path::TrimChange;
 
 impl From<AnalysisError> for Failure {
     fn from(e: AnalysisError) -> Self {
@@ -28,16 +29,14 @@ impl From<AnalysisError> for Failure {
     }
 }
 
-/// Command-line changes to the trim condition (None: keep the file's).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct ConditionArgs {
-    pub airspeed_mps: Option<f64>,
-    pub altitude_m: Option<f64>,
-    pub bank_deg: Option<f64>,
-    pub flight_path_deg: Option<f64>,
-}
-
-fn analyse(path: &Path, choice: ModelSet, args: &ConditionArgs) -> Result<Analysis, Failure> {
+/// The vehicle of an aircraft file or aircraft scenario with the model set `choice`, and the
+/// trim condition: the scenario's (else the aircraft file's `[reference_condition]`, else the
+/// command line's airspeed and altitude) with the command line's changes.
+pub fn vehicle_and_target(
+    path: &Path,
+    choice: ModelSet,
+    change: &TrimChange,
+) -> Result<(Vehicle, TrimTarget), Failure> {
     crate::scenario_cmd::reject_daveml(path)?;
     let (vehicle, base) = if is_scenario(path) {
         let s = crate::scenario_cmd::load(path)?;
@@ -53,7 +52,7 @@ fn analyse(path: &Path, choice: ModelSet, args: &ConditionArgs) -> Result<Analys
         });
         (vehicle, base)
     };
-    let mut target = match (base, args.airspeed_mps, args.altitude_m) {
+    let mut target = match (base, change.airspeed_mps, change.altitude_m) {
         (Some(t), _, _) => t,
         (None, Some(v), Some(h)) => TrimTarget {
             airspeed_mps: v,
@@ -69,20 +68,12 @@ fn analyse(path: &Path, choice: ModelSet, args: &ConditionArgs) -> Result<Analys
             )));
         }
     };
-    if let Some(v) = args.airspeed_mps {
-        target.airspeed_mps = v;
-    }
-    if let Some(h) = args.altitude_m {
-        target.altitude_m = h;
-    }
-    if let Some(b) = args.bank_deg {
-        target.turn = Turn::Bank {
-            bank_rad: b.to_radians(),
-        };
-    }
-    if let Some(g) = args.flight_path_deg {
-        target.flight_path_rad = g.to_radians();
-    }
+    change.apply(&mut target).map_err(Failure::input)?;
+    Ok((vehicle, target))
+}
+
+fn analyse(path: &Path, choice: ModelSet, change: &TrimChange) -> Result<Analysis, Failure> {
+    let (vehicle, target) = vehicle_and_target(path, choice, change)?;
     refuse_varying_wind(&vehicle, Some(path))?;
     Ok(analyse_at(vehicle, &target, choice)?)
 }
@@ -119,7 +110,7 @@ fn write_matrices(dir: &Path, a: &Analysis) -> Result<(), Failure> {
 
 pub fn run(
     path: &Path,
-    condition: &ConditionArgs,
+    condition: &TrimChange,
     model: &ModelSelection,
     json_out: bool,
     csv_dir: Option<&Path>,

@@ -6,12 +6,11 @@ use std::path::Path;
 
 use windaxis_scenario::Scenario;
 use windaxis_scenario::campaign::Sweep;
-use windaxis_scenario::field_path;
 use windaxis_scenario::modes_sweep::{Point, QUANTITIES, tracking};
 use windaxis_scenario::scenario::Initial;
 
 use crate::Failure;
-use crate::modes_cmd::{ConditionArgs, scenario_target};
+use crate::modes_cmd::{TrimChange, scenario_target};
 use crate::vehicle::is_scenario;
 
 /// A scenario that stands for an aircraft file: its model runs (corrected and the
@@ -29,7 +28,7 @@ fn scenario_of_aircraft(path: &Path, v: f64, h: f64) -> Result<Scenario, Failure
 /// The scenario the sweep starts from: the scenario file (an explicit initial state replaced by
 /// its trim at the reference condition, as `modes` does), or one standing for the aircraft file;
 /// then the command-line condition, set through the same field paths.
-pub fn base_scenario(path: &Path, args: &ConditionArgs) -> Result<Scenario, Failure> {
+pub fn base_scenario(path: &Path, args: &TrimChange) -> Result<Scenario, Failure> {
     crate::scenario_cmd::reject_daveml(path)?;
     let mut s = if is_scenario(path) {
         crate::scenario_cmd::load(path)?
@@ -64,17 +63,8 @@ pub fn base_scenario(path: &Path, args: &ConditionArgs) -> Result<Scenario, Fail
             target,
         };
     }
-    let set = [
-        ("initial.airspeed_mps", args.airspeed_mps),
-        ("initial.altitude_m", args.altitude_m),
-        ("initial.bank_deg", args.bank_deg),
-        ("initial.flight_path_deg", args.flight_path_deg),
-    ];
-    for (p, value) in set {
-        if let Some(value) = value {
-            let fp = field_path::parse(p, &s).map_err(Failure::input)?;
-            s = field_path::apply(&s, &fp, value).map_err(Failure::input)?;
-        }
+    if let Some(target) = s.initial.trim_target_mut() {
+        args.apply(target).map_err(Failure::input)?;
     }
     Ok(s)
 }

@@ -8,14 +8,14 @@ use std::time::Instant;
 use windaxis_scenario::campaign::{Campaign, Sweep};
 
 use crate::Failure;
-use crate::modes_cmd::ConditionArgs;
+use crate::modes_cmd::TrimChange;
 use crate::modes_sweep::{base_scenario, csv, print_table};
 use crate::vehicle::ModelSelection;
 use windaxis_scenario::modes_sweep::compute;
 
 pub fn run(
     path: &Path,
-    condition: &ConditionArgs,
+    condition: &TrimChange,
     model: &ModelSelection,
     sweeps: &[String],
     csv_path: Option<&Path>,

@@ -82,22 +82,21 @@ fn the_f16_modes_over_the_rotating_earth_are_the_flat_earth_ones_within_its_rate
     }
 }
 
+/// A DAVE-ML trim is wings level: a turn is an aircraft file's (tests/trim.rs: the options that
+/// change its condition).
 #[test]
-fn options_that_set_an_aircraft_condition_are_refused_for_a_daveml_vehicle() {
+fn options_of_aircraft_files_only_are_refused_for_a_daveml_vehicle() {
     let out = windaxis()
         .current_dir(root())
         .args([
             "modes",
             "scenarios/nesc/atmos_11_trim_check_subsonic_f16.toml",
-            "--airspeed-mps",
-            "150",
+            "--bank-deg",
+            "15",
         ])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("--airspeed-mps is for aircraft files"),
-        "{err}"
-    );
+    assert!(err.contains("--bank-deg is for aircraft files"), "{err}");
 }

@@ -461,6 +461,19 @@ impl<'a> At<'a> {
         self.ctx.error(&join(&self.path, key), span, reason)
     }
 
+    /// The error `reason(key)` at the first of `keys` given (in file order), for keys that do
+    /// not belong where they are; `Ok` when none is given.
+    pub(crate) fn refuse_given(
+        &self,
+        keys: &[(&'static str, Option<Range<usize>>)],
+        reason: impl FnOnce(&str) -> String,
+    ) -> Result<(), FileError> {
+        match first_given(keys) {
+            Some((key, span)) => Err(self.err(key, span, reason(key))),
+            None => Ok(()),
+        }
+    }
+
     /// An error about the table itself (reported at its header or opening brace).
     pub(crate) fn err_here(&self, reason: impl Into<String>) -> FileError {
         self.ctx.error(&self.path, self.span.clone(), reason)

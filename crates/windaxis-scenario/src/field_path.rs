@@ -11,7 +11,7 @@
 //! - `mass.mass_kg`, `geometry.span_m`.
 
 use windaxis_aero::data::{AXIAL, ForceAxes, ModelKind, Variable, coefficient_name};
-use windaxis_analysis::trim::Turn;
+use windaxis_analysis::trim::{TrimTarget, Turn};
 use windaxis_core::integrate::FixedStep;
 use windaxis_core::integrate::fixed::GridError;
 use windaxis_core::mass::MassProperties;
@@ -174,6 +174,122 @@ pub fn parse(path: &str, s: &Scenario) -> Result<FieldPath, FieldPathError> {
     })
 }
 
+/// Changes to a trim condition given as values (a command line's `--airspeed-mps`, …): each
+/// given one replaces the condition's, with the limits of `[initial]`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TrimChange {
+    pub airspeed_mps: Option<f64>,
+    pub altitude_m: Option<f64>,
+    pub bank_deg: Option<f64>,
+    pub turn_rate_dps: Option<f64>,
+    pub flight_path_deg: Option<f64>,
+}
+
+impl TrimChange {
+    pub fn is_empty(&self) -> bool {
+        *self == TrimChange::default()
+    }
+
+    /// A copy of `s` (of any vehicle kind) with these changes to its trim condition; one that
+    /// starts from an explicit state has none to change.
+    pub fn applied_to<V: Clone>(&self, s: &Scenario<V>) -> Result<Scenario<V>, FieldPathError> {
+        let mut out = s.clone();
+        if self.is_empty() {
+            return Ok(out);
+        }
+        match out.initial.trim_target_mut() {
+            Some(target) => self.apply(target)?,
+            None => {
+                let (_, name, _) = self.given().into_iter().find(|g| g.2.is_some()).unwrap_or((
+                    Field::Airspeed,
+                    "initial.airspeed_mps",
+                    None,
+                ));
+                return Err(FieldPathError::NotTrimmed {
+                    path: name.to_owned(),
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    fn given(&self) -> [(Field, &'static str, Option<f64>); 5] {
+        [
+            (Field::Airspeed, "initial.airspeed_mps", self.airspeed_mps),
+            (Field::Altitude, "initial.altitude_m", self.altitude_m),
+            (Field::Bank, "initial.bank_deg", self.bank_deg),
+            (Field::TurnRate, "initial.turn_rate_dps", self.turn_rate_dps),
+            (
+                Field::FlightPath,
+                "initial.flight_path_deg",
+                self.flight_path_deg,
+            ),
+        ]
+    }
+
+    /// Applies the given values to `target`; errors name the `[initial]` key.
+    pub fn apply(&self, target: &mut TrimTarget) -> Result<(), FieldPathError> {
+        for (field, name, value) in self.given() {
+            if let Some(value) = value {
+                set_trim_field(target, &field, name, value)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Sets the trim-target `field` (airspeed … heading; m/s, m, degrees) of `target` to `value`,
+/// with the limits of `[initial]`; `name` names it in errors. Other fields are left alone.
+fn set_trim_field(
+    target: &mut TrimTarget,
+    field: &Field,
+    name: &str,
+    value: f64,
+) -> Result<(), FieldPathError> {
+    let invalid = |reason: &str| FieldPathError::Value {
+        path: name.to_owned(),
+        value,
+        reason: reason.to_owned(),
+    };
+    if !value.is_finite() {
+        return Err(invalid("not a finite number"));
+    }
+    match field {
+        Field::Airspeed => {
+            if value <= 0.0 {
+                return Err(invalid("the airspeed must be > 0"));
+            }
+            target.airspeed_mps = value;
+        }
+        Field::Altitude => target.altitude_m = value,
+        Field::FlightPath => {
+            if value.abs() >= 90.0 {
+                return Err(invalid("the flight-path angle must be within (−90°, 90°)"));
+            }
+            target.flight_path_rad = value.to_radians();
+        }
+        Field::Bank => {
+            if value.abs() >= crate::scenario_file::MAX_TRIM_BANK_DEG {
+                return Err(invalid(&format!(
+                    "|bank| must be below {}°",
+                    crate::scenario_file::MAX_TRIM_BANK_DEG
+                )));
+            }
+            target.turn = Turn::Bank {
+                bank_rad: value.to_radians(),
+            };
+        }
+        Field::TurnRate => {
+            target.turn = Turn::Rate {
+                turn_rate_rps: value.to_radians(),
+            };
+        }
+        Field::Heading => target.heading_rad = value.to_radians(),
+        _ => {}
+    }
+    Ok(())
+}
+
 /// A copy of `s` with the field of `path` set to `value` (SI, or the unit of the term key).
 pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, FieldPathError> {
     let p = &path.text;
@@ -186,39 +302,19 @@ pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, Fie
         return Err(invalid("not a finite number"));
     }
     let mut out = s.clone();
-    let target = out.initial.trim_target_mut();
-    let need_trim = || FieldPathError::NotTrimmed { path: p.clone() };
     match &path.field {
-        Field::Airspeed => {
-            if value <= 0.0 {
-                return Err(invalid("the airspeed must be > 0"));
-            }
-            target.ok_or_else(need_trim)?.airspeed_mps = value;
+        Field::Airspeed
+        | Field::Altitude
+        | Field::FlightPath
+        | Field::Bank
+        | Field::TurnRate
+        | Field::Heading => {
+            let target = out
+                .initial
+                .trim_target_mut()
+                .ok_or_else(|| FieldPathError::NotTrimmed { path: p.clone() })?;
+            set_trim_field(target, &path.field, p, value)?;
         }
-        Field::Altitude => target.ok_or_else(need_trim)?.altitude_m = value,
-        Field::FlightPath => {
-            if value.abs() >= 90.0 {
-                return Err(invalid("the flight-path angle must be within (−90°, 90°)"));
-            }
-            target.ok_or_else(need_trim)?.flight_path_rad = value.to_radians();
-        }
-        Field::Bank => {
-            if value.abs() >= crate::scenario_file::MAX_TRIM_BANK_DEG {
-                return Err(invalid(&format!(
-                    "|bank| must be below {}°",
-                    crate::scenario_file::MAX_TRIM_BANK_DEG
-                )));
-            }
-            target.ok_or_else(need_trim)?.turn = Turn::Bank {
-                bank_rad: value.to_radians(),
-            };
-        }
-        Field::TurnRate => {
-            target.ok_or_else(need_trim)?.turn = Turn::Rate {
-                turn_rate_rps: value.to_radians(),
-            };
-        }
-        Field::Heading => target.ok_or_else(need_trim)?.heading_rad = value.to_radians(),
         Field::Duration => {
             if value <= 0.0 {
                 return Err(invalid("the duration must be > 0"));

@@ -13,7 +13,7 @@ use windaxis_core::attitude::EulerAngles;
 use windaxis_core::earth::geodetic::Geodetic;
 use windaxis_core::earth::{Earth, RatesRelativeTo};
 
-use crate::error::{At, FileError, Num, NumArray, Str, first_given, name_of, optional, span_of};
+use crate::error::{At, FileError, Num, NumArray, Str, name_of, optional, span_of};
 use crate::initial::{Initial, InitialVelocity, StartState};
 use crate::scenario::VehicleKind;
 use crate::units::{FOOT_M, KNOT_MPS, RAD_PER_DEG};
@@ -112,23 +112,11 @@ pub(crate) fn validate_initial(
         None => aircraft,
     };
     if !aircraft {
-        if let Some((key, span)) = first_given(&r.control_keys()) {
-            return Err(at.err(
-                key,
-                span,
-                format!("`{key}` is a control position of an aircraft file; a DAVE-ML vehicle's controls are its variables: set them in [vehicle.set] or drive them with [[inputs]] (`variable = ...`)"),
-            ));
-        }
-        if let Some((key, span)) = first_given(&[
+        at.refuse_given(&r.control_keys(), |key| format!("`{key}` is a control position of an aircraft file; a DAVE-ML vehicle's controls are its variables: set them in [vehicle.set] or drive them with [[inputs]] (`variable = ...`)"))?;
+        at.refuse_given(&[
             ("bank_deg", span_of(&r.bank_deg)),
             ("turn_rate_dps", span_of(&r.turn_rate_dps)),
-        ]) {
-            return Err(at.err(
-                key,
-                span,
-                format!("`{key}` sets a trimmed turn, which the trim of an aircraft file solves; a DAVE-ML trim is steady wings-level flight (airspeed, heading, flight-path angle)"),
-            ));
-        }
+        ], |key| format!("`{key}` sets a trimmed turn, which the trim of an aircraft file solves; a DAVE-ML trim is steady wings-level flight (airspeed, heading, flight-path angle)"))?;
     }
     let (latitude_rad, longitude_rad) = validate_position(&at, r, earth)?;
     let altitude_m = at
@@ -143,27 +131,15 @@ pub(crate) fn validate_initial(
         ""
     };
     if trim {
-        if let Some((key, span)) = first_given(&r.state_keys()) {
-            return Err(at.err(
-                key,
-                span,
-                format!("`{key}` belongs to mode = \"state\"; this [initial] is mode = \"trim\"{defaulted}, whose state follows from the trim: add mode = \"state\" to give an explicit state, or remove `{key}`"),
-            ));
-        }
+        at.refuse_given(&r.state_keys(), |key| format!("`{key}` belongs to mode = \"state\"; this [initial] is mode = \"trim\"{defaulted}, whose state follows from the trim: add mode = \"state\" to give an explicit state, or remove `{key}`"))?;
         return Ok(Initial::Trim {
             latitude_rad,
             longitude_rad,
             target: validate_trim(&at, r, altitude_m)?,
         });
     }
-    if let Some((key, span)) = first_given(&r.trim_keys()) {
-        let controls = if aircraft { ", control positions" } else { "" };
-        return Err(at.err(
-            key,
-            span,
-            format!("`{key}` belongs to mode = \"trim\"; this [initial] is mode = \"state\"{defaulted}, which takes `altitude_m`/`altitude_ft`, `velocity_ned_*` or `velocity_body_*`, `euler_deg`, `body_rates_dps`{controls} and `body_rates_relative_to`"),
-        ));
-    }
+    let controls = if aircraft { ", control positions" } else { "" };
+    at.refuse_given(&r.trim_keys(), |key| format!("`{key}` belongs to mode = \"trim\"; this [initial] is mode = \"state\"{defaulted}, which takes `altitude_m`/`altitude_ft`, `velocity_ned_*` or `velocity_body_*`, `euler_deg`, `body_rates_dps`{controls} and `body_rates_relative_to`"))?;
     let velocity = validate_velocity(&at, r, aircraft)?;
     let euler = at.degrees3("euler_deg", &r.euler_deg, "[roll, pitch, yaw]")?;
     let body_rates_rps = at.degrees3("body_rates_dps", &r.body_rates_dps, "[p, q, r]")?;
@@ -195,16 +171,10 @@ pub(crate) fn validate_initial(
 /// refused over the flat Earth, whose map origin is `[output] reference_latitude_deg`.
 fn validate_position(at: &At<'_>, r: &InitialRaw, earth: &Earth) -> Result<(f64, f64), FileError> {
     if matches!(earth, Earth::Flat(_)) {
-        if let Some((key, span)) = first_given(&[
+        at.refuse_given(&[
             ("latitude_deg", span_of(&r.latitude_deg)),
             ("longitude_deg", span_of(&r.longitude_deg)),
-        ]) {
-            return Err(at.err(
-                key,
-                span,
-                format!("`{key}` places the start on a round Earth ([earth] model = \"sphere\", \"rotating_sphere\" or \"wgs84\"); over the flat Earth the map's origin is [output] reference_latitude_deg/reference_longitude_deg"),
-            ));
-        }
+        ], |key| format!("`{key}` places the start on a round Earth ([earth] model = \"sphere\", \"rotating_sphere\" or \"wgs84\"); over the flat Earth the map's origin is [output] reference_latitude_deg/reference_longitude_deg"))?;
         return Ok((0.0, 0.0));
     }
     Ok((

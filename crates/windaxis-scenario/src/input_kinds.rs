@@ -7,9 +7,7 @@ use std::ops::Range;
 
 use windaxis_core::integrate::fixed::{FixedStep, GridError};
 
-use crate::error::{
-    At, FileError, Num, Str, first_given, line_column, name_of, optional, rounded, span_of,
-};
+use crate::error::{At, FileError, Num, Str, line_column, name_of, optional, rounded, span_of};
 use crate::signals::{Component, Signal, Switch};
 use crate::units::RAD_PER_DEG;
 
@@ -199,17 +197,13 @@ pub(crate) fn validate_kind(
         .into_iter()
         .filter(|(k, _)| !own.contains(k))
         .collect();
-    if let Some((key, span)) = first_given(&foreign) {
-        return Err(at.err(
-            key,
-            span,
-            format!(
-                "`{key}` does not belong to kind = \"{kind_name}\" (its keys: `{}`, `kind`, {})",
-                target.key,
-                backticked(&own)
-            ),
-        ));
-    }
+    at.refuse_given(&foreign, |key| {
+        format!(
+            "`{key}` does not belong to kind = \"{kind_name}\" (its keys: `{}`, `kind`, {})",
+            target.key,
+            backticked(&own)
+        )
+    })?;
     let amplitude = amplitude()?;
     for key in required {
         if keys.number(key).is_none() {

@@ -21,8 +21,8 @@ use windaxis_core::wind::WindField;
 use crate::aircraft_file::{TERM_KEYS, force_axes_name, parse_aircraft};
 use crate::earth_file::{EarthRaw, validate_earth};
 use crate::error::{
-    At, Context, FileError, Num, NumArray, Str, first_given, join, key_span, name_of, optional,
-    rounded, span_of, spelling_list, suggestions,
+    At, Context, FileError, Num, NumArray, Str, join, key_span, name_of, optional, rounded,
+    span_of, spelling_list, suggestions,
 };
 use crate::initial_file::validate_initial;
 use crate::inputs_file::validate_inputs;
@@ -553,16 +553,10 @@ pub(crate) fn validate_simulation(
         })?;
         (Integrator::Adaptive(settings), None)
     } else {
-        if let Some((key, span)) = first_given(&[
+        at.refuse_given(&[
             ("relative_tolerance", span_of(&r.relative_tolerance)),
             ("absolute_tolerance", span_of(&r.absolute_tolerance)),
-        ]) {
-            return Err(at.err(
-                key,
-                span,
-                format!("`{key}` applies to integrator = \"adaptive\" only; this run is integrator = \"rk4\" (fixed step `step_s`)"),
-            ));
-        }
+        ], |key| format!("`{key}` applies to integrator = \"adaptive\" only; this run is integrator = \"rk4\" (fixed step `step_s`)"))?;
         let step_s = match &r.step_s {
             Some(n) => at.positive_num("step_s", n, "the step")?,
             None => DEFAULT_STEP_S,
