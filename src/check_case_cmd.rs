@@ -34,12 +34,24 @@ pub fn refuse_aircraft_options(path: &Path, given: &[(&str, bool)]) -> Result<()
     }
 }
 
-/// The scenario at `path` with `change` applied to its trim condition.
-pub fn retrimmed(path: &Path, change: &TrimChange) -> Result<DavemlScenario, Failure> {
+/// The scenario at `path` with `change` applied to its trim condition, prepared (trimmed): a
+/// failure says when the condition is not the file's.
+pub fn retrimmed(
+    path: &Path,
+    change: &TrimChange,
+) -> Result<(DavemlScenario, PreparedCase), Failure> {
     let s = load(path)?;
-    change
+    let s = change
         .applied_to(&s)
-        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))
+        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+    let case = prepared(&s).map_err(|mut f| {
+        if !change.is_empty() {
+            f.message
+                .push_str(" (at the trim condition as changed on the command line)");
+        }
+        f
+    })?;
+    Ok((s, case))
 }
 
 /// A `[check]` reference found nowhere does not stop the commands that do not compare.
@@ -178,8 +190,7 @@ pub fn trim(
             ("--turn-rate-dps", change.turn_rate_dps.is_some()),
         ],
     )?;
-    let s = retrimmed(path, change)?;
-    let case = prepared(&s)?;
+    let (s, case) = retrimmed(path, change)?;
     let Some(t) = &case.trim else {
         return Err(Failure::input(format!(
             "{}: [initial] is an explicit state: nothing to trim (a DAVE-ML trim is [initial] mode = \"trim\" with a [trim] table)",

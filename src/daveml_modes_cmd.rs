@@ -9,7 +9,7 @@ use serde_json::{Value, json};
 use windaxis_scenario::check_case::vehicle_poles;
 
 use crate::Failure;
-use crate::check_case_cmd::{prepared, refuse_aircraft_options, retrimmed};
+use crate::check_case_cmd::{refuse_aircraft_options, retrimmed};
 use crate::modes_cmd::TrimChange;
 
 /// The frame of the linearised states (the poles do not depend on it at an equilibrium).
@@ -48,8 +48,7 @@ pub fn run(
             ("--csv-dir", csv_dir.is_some()),
         ],
     )?;
-    let s = retrimmed(path, condition)?;
-    let case = prepared(&s)?;
+    let (s, case) = retrimmed(path, condition)?;
     let poles = vehicle_poles(&s, &case.dynamics, &case.initial_state)
         .map_err(|e| Failure::run(format!("{}: {e}", path.display())))?;
     let poles = shown(poles);

@@ -132,9 +132,9 @@ enum Command {
             value_name = "FLIGHT_PATH_DEG"
         )]
         gamma_deg: Option<f64>,
-        /// Model set of an aircraft file: corrected (the split model, the default), legacy (the
-        /// exact Bryan model, α̇/β̇ terms included), common-practice (forced-oscillation values on
-        /// body rates, no α̇/β̇ terms).
+        /// Model set: corrected (the split model), legacy (the exact Bryan model, α̇/β̇ terms
+        /// included), common-practice (forced-oscillation values on body rates, no α̇/β̇ terms).
+        /// Default: a scenario's first `[models] run` set (with its overrides), else corrected.
         #[arg(long, value_parser = parse_set)]
         model: Option<ModelSet>,
         /// Print the result as JSON.
@@ -322,12 +322,7 @@ fn main() -> ExitCode {
             if scenario_cmd::is_daveml(&aircraft) {
                 check_case_cmd::trim(&aircraft, &change, model.is_some(), json)
             } else {
-                trim(
-                    &aircraft,
-                    &change,
-                    model.unwrap_or(ModelSet::Corrected),
-                    json,
-                )
+                trim(&aircraft, &change, model, json)
             }
         }
         Command::Convert {
@@ -388,13 +383,23 @@ fn main() -> ExitCode {
     }
 }
 
-/// `windaxis trim` of an aircraft file or aircraft scenario.
+/// `windaxis trim` of an aircraft file or aircraft scenario, with `model` or else the
+/// scenario's first model set (its overrides included), else the corrected set.
 fn trim(
     path: &Path,
     change: &modes_cmd::TrimChange,
-    model: ModelSet,
+    model: Option<ModelSet>,
     json: bool,
 ) -> Result<(), Failure> {
+    let model = match model {
+        Some(m) => m,
+        None if vehicle::is_scenario(path) => scenario_cmd::load(path)?
+            .vehicle
+            .models
+            .first()
+            .map_or(ModelSet::Corrected, |m| m.model),
+        None => ModelSet::Corrected,
+    };
     let (vehicle, target) = modes_cmd::vehicle_and_target(path, model, change)?;
     let point = vehicle.trim(&target)?;
     if json {

@@ -68,7 +68,9 @@ pub fn vehicle_and_target(
             )));
         }
     };
-    change.apply(&mut target).map_err(Failure::input)?;
+    change
+        .apply(&mut target)
+        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
     Ok((vehicle, target))
 }
 

@@ -27,7 +27,7 @@ fn scenario_of_aircraft(path: &Path, v: f64, h: f64) -> Result<Scenario, Failure
 
 /// The scenario the sweep starts from: the scenario file (an explicit initial state replaced by
 /// its trim at the reference condition, as `modes` does), or one standing for the aircraft file;
-/// then the command-line condition, set through the same field paths.
+/// then the command-line condition ([`TrimChange`], with the limits of `[initial]`).
 pub fn base_scenario(path: &Path, args: &TrimChange) -> Result<Scenario, Failure> {
     crate::scenario_cmd::reject_daveml(path)?;
     let mut s = if is_scenario(path) {
@@ -64,7 +64,8 @@ pub fn base_scenario(path: &Path, args: &TrimChange) -> Result<Scenario, Failure
         };
     }
     if let Some(target) = s.initial.trim_target_mut() {
-        args.apply(target).map_err(Failure::input)?;
+        args.apply(target)
+            .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
     }
     Ok(s)
 }

@@ -102,6 +102,20 @@ fn what_a_daveml_vehicle_cannot_trim_for_is_refused() {
         String::from_utf8_lossy(&out.stderr).into_owned()
     };
     assert!(refused(&["trim", "--bank-deg", "10"], CASE_11).contains("--bank-deg"));
+    // The limits of [initial], named by the option, at the file.
+    let gtm = "scenarios/aircraft/gtm_t2.toml";
+    let e = refused(&["trim", "--airspeed-mps=-5", "--altitude-m", "0"], gtm);
+    assert!(
+        e.contains(&format!(
+            "{gtm}: --airspeed-mps = -5: the airspeed must be > 0"
+        )),
+        "{e}"
+    );
+    let e = refused(&["modes", "--flight-path-deg", "95"], CASE_11);
+    assert!(
+        e.contains("--flight-path-deg = 95: the flight-path angle"),
+        "{e}"
+    );
     assert!(refused(&["trim", "--model", "legacy"], CASE_11).contains("--model"));
     // Case 1 starts from an explicit state.
     let case_1 = "scenarios/nesc/atmos_01_dropped_sphere.toml";

@@ -8,6 +8,7 @@ use std::sync::atomic::AtomicBool;
 
 use nalgebra::Complex;
 use windaxis_analysis::system_poles::PolesError;
+use windaxis_analysis::trim::Turn;
 use windaxis_core::atmosphere::UsStandard1976;
 use windaxis_core::dynamics::Dynamics;
 use windaxis_core::earth::Earth;
@@ -169,7 +170,16 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, CaseError> {
     }
     let guess = match &s.initial {
         Initial::State { state, .. } => state.clone(),
-        Initial::Trim { target, .. } => trim_state(&s.initial.position(), target, 0.0),
+        Initial::Trim { target, .. } => {
+            if target.turn != Turn::Straight {
+                return Err(unplaced(
+                    s,
+                    "trim",
+                    "a DAVE-ML trim is steady wings-level flight: a trimmed turn is an aircraft file's",
+                ));
+            }
+            trim_state(&s.initial.position(), target, 0.0)
+        }
     };
     let (driven, signals) = driven_slots(s);
     let vehicle = DavemlVehicle::new(VehicleSpec {
@@ -239,9 +249,12 @@ pub fn prepare_case(s: &DavemlScenario) -> Result<PreparedCase, CaseError> {
             (result.initial.clone(), Some(result))
         }
         (Initial::State { state, .. }, _) => (state.clone(), None),
-        // The parser gives a trimmed start its [trim] table.
-        (Initial::Trim { target, .. }, None) => {
-            (trim_state(&s.initial.position(), target, 0.0), None)
+        (Initial::Trim { .. }, None) => {
+            return Err(unplaced(
+                s,
+                "trim",
+                "a trimmed [initial] needs a [trim] table naming the variables to adjust",
+            ));
         }
     };
     let (initial, origin) = initial_rigid(&s.earth, &init);

@@ -1,7 +1,8 @@
 //! Scenario files whose vehicle is a set of DAVE-ML files (docs/scenario-format.md, "DAVE-ML
 //! vehicle scenarios"): the NESC check cases and anything written like them. They share
-//! `[simulation]`, `[wind]` and `[output]` with aircraft scenarios and add `[vehicle]`,
-//! `[earth]`, a geodetic `[initial]` and `[check]`.
+//! `[initial]`, `[[inputs]]`, `[earth]`, `[wind]`, `[simulation]`, `[[feedback]]`, `[stop]` and
+//! `[output]` with aircraft scenarios (the same parsers) and add `[vehicle]`, `[trim]` and
+//! `[check]`.
 
 use std::path::{Path, PathBuf};
 

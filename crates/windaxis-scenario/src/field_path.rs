@@ -17,6 +17,7 @@ use windaxis_core::integrate::fixed::GridError;
 use windaxis_core::mass::MassProperties;
 
 use crate::aircraft_file::{TERM_KEYS, TermUnit};
+use crate::initial_file::MAX_HEADING_DEG;
 use crate::scenario::{Initial, Integrator, Scenario};
 
 /// The accepted forms, for error messages.
@@ -175,7 +176,7 @@ pub fn parse(path: &str, s: &Scenario) -> Result<FieldPath, FieldPathError> {
 }
 
 /// Changes to a trim condition given as values (a command line's `--airspeed-mps`, …): each
-/// given one replaces the condition's, with the limits of `[initial]`.
+/// given one replaces the condition's, with the limits of `[initial]`; errors name the option.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct TrimChange {
     pub airspeed_mps: Option<f64>,
@@ -197,38 +198,36 @@ impl TrimChange {
         if self.is_empty() {
             return Ok(out);
         }
-        match out.initial.trim_target_mut() {
-            Some(target) => self.apply(target)?,
-            None => {
-                let (_, name, _) = self.given().into_iter().find(|g| g.2.is_some()).unwrap_or((
-                    Field::Airspeed,
-                    "initial.airspeed_mps",
-                    None,
-                ));
-                return Err(FieldPathError::NotTrimmed {
-                    path: name.to_owned(),
-                });
-            }
-        }
+        let Some(target) = out.initial.trim_target_mut() else {
+            let given = self.given().into_iter().find(|g| g.2.is_some());
+            return Err(FieldPathError::NotTrimmed {
+                path: given.map_or("", |g| g.1).to_owned(),
+            });
+        };
+        self.apply(target)?;
         Ok(out)
     }
 
     fn given(&self) -> [(Field, &'static str, Option<f64>); 5] {
         [
-            (Field::Airspeed, "initial.airspeed_mps", self.airspeed_mps),
-            (Field::Altitude, "initial.altitude_m", self.altitude_m),
-            (Field::Bank, "initial.bank_deg", self.bank_deg),
-            (Field::TurnRate, "initial.turn_rate_dps", self.turn_rate_dps),
-            (
-                Field::FlightPath,
-                "initial.flight_path_deg",
-                self.flight_path_deg,
-            ),
+            (Field::Airspeed, "--airspeed-mps", self.airspeed_mps),
+            (Field::Altitude, "--altitude-m", self.altitude_m),
+            (Field::Bank, "--bank-deg", self.bank_deg),
+            (Field::TurnRate, "--turn-rate-dps", self.turn_rate_dps),
+            (Field::FlightPath, "--flight-path-deg", self.flight_path_deg),
         ]
     }
 
-    /// Applies the given values to `target`; errors name the `[initial]` key.
+    /// Applies the given values to `target` (a turn by its bank or its rate, not both).
     pub fn apply(&self, target: &mut TrimTarget) -> Result<(), FieldPathError> {
+        if let (Some(_), Some(rate)) = (self.bank_deg, self.turn_rate_dps) {
+            return Err(FieldPathError::Value {
+                path: "--turn-rate-dps".into(),
+                value: rate,
+                reason: "a coordinated turn is set by its bank angle or by its turn rate; give one"
+                    .into(),
+            });
+        }
         for (field, name, value) in self.given() {
             if let Some(value) = value {
                 set_trim_field(target, &field, name, value)?;
@@ -239,7 +238,7 @@ impl TrimChange {
 }
 
 /// Sets the trim-target `field` (airspeed … heading; m/s, m, degrees) of `target` to `value`,
-/// with the limits of `[initial]`; `name` names it in errors. Other fields are left alone.
+/// with the limits of `[initial]`; `name` names it in errors. Another field is an error.
 fn set_trim_field(
     target: &mut TrimTarget,
     field: &Field,
@@ -284,8 +283,20 @@ fn set_trim_field(
                 turn_rate_rps: value.to_radians(),
             };
         }
-        Field::Heading => target.heading_rad = value.to_radians(),
-        _ => {}
+        Field::Heading => {
+            if value.abs() > MAX_HEADING_DEG {
+                return Err(invalid(&format!(
+                    "the heading must be within ±{MAX_HEADING_DEG}°"
+                )));
+            }
+            target.heading_rad = value.to_radians();
+        }
+        _ => {
+            return Err(FieldPathError::Unknown {
+                path: name.to_owned(),
+                reason: "not a field of the trim condition".into(),
+            });
+        }
     }
     Ok(())
 }

@@ -85,13 +85,6 @@ impl Initial {
     }
 
     /// The trim condition, if the run starts trimmed.
-    pub fn trim_target(&self) -> Option<&TrimTarget> {
-        match self {
-            Initial::Trim { target, .. } => Some(target),
-            Initial::State { .. } => None,
-        }
-    }
-
     pub fn trim_target_mut(&mut self) -> Option<&mut TrimTarget> {
         match self {
             Initial::Trim { target, .. } => Some(target),

@@ -20,6 +20,8 @@ use crate::units::{FOOT_M, KNOT_MPS, RAD_PER_DEG};
 
 /// Largest accepted |bank| of a trimmed turn, deg (the trim's own limit).
 pub const MAX_TRIM_BANK_DEG: f64 = 80.0;
+/// Largest accepted |heading| of a trim, deg.
+pub const MAX_HEADING_DEG: f64 = 360.0;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -139,12 +141,15 @@ pub(crate) fn validate_initial(
         });
     }
     let controls = if aircraft { ", control positions" } else { "" };
-    at.refuse_given(&r.trim_keys(), |key| format!("`{key}` belongs to mode = \"trim\"; this [initial] is mode = \"state\"{defaulted}, which takes `altitude_m`/`altitude_ft`, `velocity_ned_*` or `velocity_body_*`, `euler_deg`, `body_rates_dps`{controls} and `body_rates_relative_to`"))?;
+    at.refuse_given(&r.trim_keys(), |key| format!("`{key}` belongs to mode = \"trim\"; this [initial] is mode = \"state\"{defaulted}, which takes `altitude_m`/`altitude_ft`, `latitude_deg`/`longitude_deg` (a round Earth), `velocity_ned_*` or `velocity_body_*`, `euler_deg`, `body_rates_dps`{controls} and `body_rates_relative_to`"))?;
     let velocity = validate_velocity(&at, r, aircraft)?;
     let euler = at.degrees3("euler_deg", &r.euler_deg, "[roll, pitch, yaw]")?;
     let body_rates_rps = at.degrees3("body_rates_dps", &r.body_rates_dps, "[p, q, r]")?;
     let rates_relative_to = match &r.body_rates_relative_to {
         Some(s) => name_of(&RATE_FRAMES, s, &at, "body_rates_relative_to")?,
+        // An aircraft file's rates were relative to local NED before the frame could be named
+        // (zero rates: steady wings-level flight); the NESC cases' default is the Earth.
+        None if aircraft => RatesRelativeTo::Ned,
         None => RatesRelativeTo::Earth,
     };
     Ok(Initial::State {
@@ -224,7 +229,7 @@ fn validate_trim(at: &At<'_>, r: &InitialRaw, altitude_m: f64) -> Result<TrimTar
         }
         None => 0.0,
     };
-    let heading_rad = limited_angle(at, "heading_deg", &r.heading_deg, 360.0)?;
+    let heading_rad = limited_angle(at, "heading_deg", &r.heading_deg, MAX_HEADING_DEG)?;
     let turn = match (&r.bank_deg, &r.turn_rate_dps) {
         (Some(b), Some(t)) => {
             let (key, span) = if b.span().start > t.span().start {

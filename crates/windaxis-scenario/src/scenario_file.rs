@@ -741,8 +741,6 @@ fn days_from_civil(year: i64, month: i64, day: i64) -> i64 {
     era * 146_097 + doe - 719_468
 }
 
-// --- [[inputs]] -------------------------------------------------------------------------------
-
 // --- [controls] -------------------------------------------------------------------------------
 
 /// Merges one channel's overrides (given in the file's unit, × `factor` to SI) into `limits`.

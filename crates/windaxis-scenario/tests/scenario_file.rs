@@ -683,7 +683,8 @@ fn state_scenario_with_adaptive_integrator_and_wind_vector() {
                     yaw_rad: 45.0 * DEG
                 },
                 body_rates_rps: Vector3::new(1.0, -2.0, 3.0) * DEG,
-                rates_relative_to: RatesRelativeTo::Earth,
+                // An aircraft file's default frame (docs/scenario-format.md, `[initial]`).
+                rates_relative_to: RatesRelativeTo::Ned,
             },
             controls: Controls {
                 elevator_rad: -2.0 * DEG,

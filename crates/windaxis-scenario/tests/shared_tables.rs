@@ -91,9 +91,11 @@ fn an_aircraft_state_in_ned_axes_is_the_same_state_in_body_axes() {
 }
 
 /// Over rotating WGS-84 an aircraft file's explicit body rates are relative to the frame
-/// `body_rates_relative_to` names, as a DAVE-ML vehicle's: zero rates relative to the Earth
-/// (the default) are the Earth rate relative to inertial space, zero rates relative to inertial
-/// space are none.
+/// `body_rates_relative_to` names, as a DAVE-ML vehicle's: zero rates relative to the Earth are
+/// the Earth rate relative to inertial space, zero rates relative to inertial space are none,
+/// and zero rates relative to local NED (an aircraft file's default) add the transport rate of a
+/// northward flight, V/(M + h), M the WGS-84 meridian radius of curvature a(1 − e²)/(1 − e²
+/// sin²φ)^(3/2).
 #[test]
 fn an_aircraft_state_honours_the_frame_of_its_body_rates() {
     let earth = "[earth]\nmodel = \"wgs84\"\n";
@@ -106,7 +108,7 @@ fn an_aircraft_state_honours_the_frame_of_its_body_rates() {
         let flat = prepare(&s).unwrap()[0].initial_state;
         RigidBodyState::from_vector(&place_on(&s, &flat)).angular_rate_rps
     };
-    let relative_to_earth = placed("");
+    let relative_to_earth = placed("body_rates_relative_to = \"earth\"");
     let relative_to_inertial = placed("body_rates_relative_to = \"inertial\"");
     assert!(
         relative_to_inertial.norm() < 1e-18,
@@ -117,9 +119,17 @@ fn an_aircraft_state_honours_the_frame_of_its_body_rates() {
         "|ω| = {:e}",
         relative_to_earth.norm()
     );
-    assert_eq!(
-        relative_to_earth,
-        placed("body_rates_relative_to = \"earth\"")
+    let relative_to_ned = placed("");
+    assert_eq!(relative_to_ned, placed("body_rates_relative_to = \"ned\""));
+    let (a_m, f) = (6_378_137.0, 1.0 / 298.257223563);
+    let e2 = f * (2.0 - f);
+    let sin_lat = 37.1f64.to_radians().sin();
+    let meridian_m = a_m * (1.0 - e2) / (1.0 - e2 * sin_lat * sin_lat).powf(1.5);
+    let transport_rps = 44.2 / (meridian_m + 300.0);
+    let moved = (relative_to_ned - relative_to_earth).norm();
+    assert!(
+        (moved - transport_rps).abs() < 1e-6 * transport_rps,
+        "{moved:e} vs V/(M + h) = {transport_rps:e}"
     );
 }
 
