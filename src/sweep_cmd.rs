@@ -9,8 +9,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use windaxis_scenario::campaign::{
-    AnyMetric, Campaign, CampaignIdentity, Metric, MonteCarlo, RunOptions, RunResult, Shard,
-    ShardTable, Sweep, Vary, check_merge, file, identity_path, merge_tables, parse_metric,
+    Campaign, CampaignIdentity, CampaignSpec, RunOptions, RunResult, ShardTable, check_merge, file,
+    identity_path, merge_tables,
 };
 use windaxis_scenario::file_write::write_atomically;
 
@@ -71,91 +71,21 @@ pub struct SweepArgs {
 
 /// The campaign of the arguments: the sweep file's entries, then the command line's.
 fn campaign(a: &SweepArgs, s: &windaxis_scenario::Scenario) -> Result<Campaign, Failure> {
-    let axes = s.vehicle.aircraft.aero.force_axes;
-    let from_file = match &a.sweep_file {
-        Some(p) => file::load(p, s).map_err(|e| Failure::input(e.to_string()))?,
+    let file = match &a.sweep_file {
+        Some(p) => file::load(p, s).map_err(Failure::input)?,
         None => file::SweepFile::default(),
     };
-    let mut sweeps = from_file.sweeps;
-    for spec in &a.sweeps {
-        sweeps.push(Sweep::parse(spec, s).map_err(Failure::input)?);
+    CampaignSpec {
+        file,
+        sweeps: &a.sweeps,
+        vary: &a.vary,
+        metrics: &a.metrics,
+        monte_carlo_runs: a.monte_carlo,
+        seed: a.seed,
+        shard: a.shard.as_deref(),
     }
-    let (file_mc, mut vary) = match from_file.monte_carlo {
-        Some(mc) => (Some((mc.runs, mc.seed)), mc.vary),
-        None => (None, Vec::new()),
-    };
-    for spec in &a.vary {
-        vary.push(Vary::parse(spec, s).map_err(Failure::input)?);
-    }
-    let runs = a.monte_carlo.or(file_mc.map(|m| m.0));
-    let seed = a.seed.or(file_mc.map(|m| m.1));
-    let monte_carlo = match (runs, seed, vary.is_empty()) {
-        (None, _, true) => None,
-        (None, _, false) => {
-            return Err(Failure::input(
-                "--vary needs --monte-carlo N (the number of samples)",
-            ));
-        }
-        (Some(_), None, _) => {
-            return Err(Failure::input(
-                "--monte-carlo needs --seed S (the campaign seed, for reproducible draws)",
-            ));
-        }
-        (Some(_), Some(_), true) => {
-            return Err(Failure::input(
-                "--monte-carlo needs at least one --vary PATH=DIST (or [[monte_carlo.vary]] in a sweep file)",
-            ));
-        }
-        (Some(0), Some(_), false) => {
-            return Err(Failure::input("--monte-carlo N: N must be ≥ 1"));
-        }
-        (Some(runs), Some(seed), false) => Some(MonteCarlo { runs, seed, vary }),
-    };
-    if sweeps.is_empty() && monte_carlo.is_none() {
-        return Err(Failure::input(
-            "nothing to vary: give --sweep PATH=MIN:MAX:N, --monte-carlo N --seed S --vary PATH=DIST, or --sweep-file FILE",
-        ));
-    }
-    let (metrics, mode_metrics) = if !a.metrics.is_empty() {
-        let (mut signals, mut modes) = (Vec::new(), Vec::new());
-        for spec in &a.metrics {
-            match parse_metric(spec, axes).map_err(Failure::input)? {
-                AnyMetric::Signal(m) => signals.push(m),
-                AnyMetric::Mode(m) => modes.push(m),
-            }
-        }
-        (signals, modes)
-    } else {
-        from_file
-            .metrics
-            .unwrap_or_else(|| (Metric::defaults(axes), Vec::new()))
-    };
-    if !mode_metrics.is_empty()
-        && matches!(
-            s.initial,
-            windaxis_scenario::scenario::Initial::State { .. }
-        )
-    {
-        return Err(Failure::input(format!(
-            "{}: mode metrics need a trim [initial] (mode = \"trim\"): the linear model is taken at the run's trim",
-            s.path.display()
-        )));
-    }
-    let shard = a
-        .shard
-        .as_deref()
-        .map(Shard::parse)
-        .transpose()
-        .map_err(Failure::input)?;
-    let c = Campaign {
-        sweeps,
-        metrics,
-        shard,
-        monte_carlo,
-        mode_metrics,
-    };
-    c.check().map_err(Failure::input)?;
-    Ok(c)
+    .build(s)
+    .map_err(Failure::input)
 }
 
 /// Progress on stderr: a bar with ETA on a terminal, lines every 10 s with `--progress`

@@ -17,6 +17,7 @@ use windaxis_analysis::linearize::linearize;
 use windaxis_analysis::modes::modes;
 
 pub use error::CampaignError;
+pub use spec::CampaignSpec;
 
 use crate::driver::RunError;
 use crate::field_path::{self, FieldPath};
@@ -31,6 +32,7 @@ pub mod identity;
 pub mod mode_metric;
 pub mod monte_carlo;
 mod resume;
+mod spec;
 
 pub use identity::{CampaignIdentity, ShardTable, check_merge, identity_path};
 pub use mode_metric::{ModeMetric, ModeQuantity};
