@@ -270,10 +270,7 @@ fn check_outputs(
     csv: Option<&Path>,
 ) -> Result<(), Failure> {
     let mut plan = Plan::new();
-    plan.input("the scenario", &s.path);
-    for f in &s.vehicle.vehicle_files {
-        plan.input("one of its DAVE-ML files", f);
-    }
+    plan.scenario(s);
     for r in references {
         plan.input("a reference", r);
     }

@@ -9,6 +9,8 @@
 use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
+use windaxis_scenario::scenario::VehicleSetup;
+
 use crate::Failure;
 
 /// What a command writes at a path.
@@ -94,10 +96,16 @@ impl Plan {
         self
     }
 
-    /// The inputs of an aircraft scenario: the file and its aircraft file.
-    pub fn scenario(&mut self, s: &windaxis_scenario::Scenario) -> &mut Self {
-        self.input("the scenario", &s.path)
-            .input("the scenario's aircraft file", &s.vehicle.aircraft_path)
+    /// The inputs of a scenario: the file and the files its vehicle is read from.
+    pub fn scenario<V: VehicleSetup>(
+        &mut self,
+        s: &windaxis_scenario::scenario::Scenario<V>,
+    ) -> &mut Self {
+        self.input("the scenario", &s.path);
+        for (role, file) in s.vehicle.files() {
+            self.input(role, file);
+        }
+        self
     }
 
     /// Checks every output; creates missing parent directories (and directory outputs).

@@ -17,7 +17,7 @@ use crate::feedback_file::{BlockRaw, Targets, validate_feedback};
 use crate::initial::Initial;
 use crate::initial_file::{InitialRaw, validate_initial};
 use crate::inputs_file::{InputRaw, validate_inputs};
-use crate::scenario::{Input, Scenario, VehicleKind};
+use crate::scenario::{Input, Scenario, VehicleKind, VehicleSetup};
 use crate::scenario_file::{
     OutputRaw, SCENARIO_SCHEMA_VERSION, SimulationRaw, StopRaw, validate_output,
     validate_simulation, validate_stop,
@@ -125,6 +125,15 @@ pub struct DavemlSetup {
     pub feedback_variables: Vec<String>,
     /// Where the file names DAVE-ML variables, for errors found when the files are wired.
     pub sites: VariableSites,
+}
+
+impl VehicleSetup for DavemlSetup {
+    fn files(&self) -> Vec<(&'static str, &Path)> {
+        self.vehicle_files
+            .iter()
+            .map(|f| ("one of its DAVE-ML files", f.as_path()))
+            .collect()
+    }
 }
 
 /// Which key of a scenario names a DAVE-ML variable.

@@ -1,7 +1,7 @@
 //! A validated scenario, in SI: what `windaxis run`/`compare` fly. Parsed from a scenario file
 //! by [`crate::scenario_file`] (docs/scenario-format.md, "Scenario files").
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use windaxis_aero::actuator::Channel;
 use windaxis_aero::aircraft::ControlLimits;
@@ -235,6 +235,18 @@ impl<V> Scenario<V> {
             .file_stem()
             .map_or("run".into(), |n| n.to_string_lossy().into_owned());
         PathBuf::from("out").join(format!("{stem}.{extension}"))
+    }
+}
+
+/// What every kind of vehicle a scenario flies says of itself.
+pub trait VehicleSetup {
+    /// The files the vehicle is read from (besides the scenario file), each with what it is.
+    fn files(&self) -> Vec<(&'static str, &Path)>;
+}
+
+impl VehicleSetup for AircraftSetup {
+    fn files(&self) -> Vec<(&'static str, &Path)> {
+        vec![("the scenario's aircraft file", &self.aircraft_path)]
     }
 }
 
