@@ -3,7 +3,8 @@
 //! with the command line's condition changes meaning what the same edit of `[initial]` means.
 //! References: the same trim reached another way (the aircraft file at the scenario's
 //! condition; the scenario file edited), and the lift balance (at the same weight and density a
-//! faster trim needs a smaller lift coefficient, so a smaller α on the lift curve's slope).
+//! faster trim needs a smaller lift coefficient, so a smaller α on the lift curve's slope); the
+//! α breakpoints of the NESC F-16's F16_aero.dml (ALPHA1, −10 … 45 deg).
 
 mod common;
 
@@ -117,6 +118,16 @@ fn what_a_daveml_vehicle_cannot_trim_for_is_refused() {
         "{e}"
     );
     assert!(refused(&["trim", "--model", "legacy"], CASE_11).contains("--model"));
+    // Too slow for the F-16's data: the balance needs α beyond the last breakpoint of
+    // F16_aero.dml's ALPHA1 (−10 … 45 deg), where the files hold their tables; the error says
+    // so, and that the condition is the command line's, not the file's.
+    let e = refused(&["trim", "--airspeed-mps", "50"], CASE_11);
+    assert!(e.contains("no trim within the vehicle's data"), "{e}");
+    assert!(
+        e.contains("angleOfAttack = ") && e.contains("outside -10 … 45 deg"),
+        "{e}"
+    );
+    assert!(e.contains("as changed on the command line"), "{e}");
     // Case 1 starts from an explicit state.
     let case_1 = "scenarios/nesc/atmos_01_dropped_sphere.toml";
     assert!(refused(&["trim"], case_1).contains("nothing to trim"));
