@@ -203,15 +203,11 @@ pub fn trim(
             .iter()
             .map(|(name, value, units)| json!({"variable": name, "value": value, "units": units}))
             .collect();
-        let r = &t.residual;
         let out = json!({
             "scenario": s.name,
             "alpha_deg": t.alpha_rad.to_degrees(),
             "adjusted": adjusted,
-            "residuals": {
-                "u_dot_mps2": r[0], "v_dot_mps2": r[1], "w_dot_mps2": r[2],
-                "p_dot_rps2": r[3], "q_dot_rps2": r[4], "r_dot_rps2": r[5],
-            },
+            "residuals": crate::vehicle::residuals_json(&t.residual),
             "iterations": t.iterations,
         });
         println!(

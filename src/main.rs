@@ -391,15 +391,6 @@ fn trim(
     model: Option<ModelSet>,
     json: bool,
 ) -> Result<(), Failure> {
-    let model = match model {
-        Some(m) => m,
-        None if vehicle::is_scenario(path) => scenario_cmd::load(path)?
-            .vehicle
-            .models
-            .first()
-            .map_or(ModelSet::Corrected, |m| m.model),
-        None => ModelSet::Corrected,
-    };
     let (vehicle, target) = modes_cmd::vehicle_and_target(path, model, change)?;
     let point = vehicle.trim(&target)?;
     if json {

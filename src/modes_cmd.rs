@@ -29,20 +29,24 @@ impl From<AnalysisError> for Failure {
     }
 }
 
-/// The vehicle of an aircraft file or aircraft scenario with the model set `choice`, and the
-/// trim condition: the scenario's (else the aircraft file's `[reference_condition]`, else the
-/// command line's airspeed and altitude) with the command line's changes.
+/// The vehicle of an aircraft file or aircraft scenario with the model set `choice` (none: a
+/// scenario's first `[models] run` set, else the corrected set), and the trim condition: the
+/// scenario's (else the aircraft file's `[reference_condition]`, else the command line's airspeed
+/// and altitude) with the command line's changes.
 pub fn vehicle_and_target(
     path: &Path,
-    choice: ModelSet,
+    choice: Option<ModelSet>,
     change: &TrimChange,
 ) -> Result<(Vehicle, TrimTarget), Failure> {
     crate::scenario_cmd::reject_daveml(path)?;
     let (vehicle, base) = if is_scenario(path) {
         let s = crate::scenario_cmd::load(path)?;
+        let choice = choice
+            .or(s.vehicle.models.first().map(|m| m.model))
+            .unwrap_or(ModelSet::Corrected);
         (vehicle_from_scenario(&s, choice)?, scenario_target(&s))
     } else {
-        let vehicle = load_vehicle(path, choice)?;
+        let vehicle = load_vehicle(path, choice.unwrap_or(ModelSet::Corrected))?;
         let base = vehicle.reference_condition.map(|(v, h)| TrimTarget {
             airspeed_mps: v,
             altitude_m: h,
@@ -75,7 +79,7 @@ pub fn vehicle_and_target(
 }
 
 fn analyse(path: &Path, choice: ModelSet, change: &TrimChange) -> Result<Analysis, Failure> {
-    let (vehicle, target) = vehicle_and_target(path, choice, change)?;
+    let (vehicle, target) = vehicle_and_target(path, Some(choice), change)?;
     refuse_varying_wind(&vehicle, Some(path))?;
     Ok(analyse_at(vehicle, &target, choice)?)
 }

@@ -34,6 +34,14 @@ impl From<VehicleError> for Failure {
     }
 }
 
+/// A trim's six residuals u̇, v̇, ẇ (m/s²), ṗ, q̇, ṙ (rad/s²) by name, for every kind of trim.
+pub fn residuals_json(r: &[f64; 6]) -> serde_json::Value {
+    json!({
+        "u_dot_mps2": r[0], "v_dot_mps2": r[1], "w_dot_mps2": r[2],
+        "p_dot_rps2": r[3], "q_dot_rps2": r[4], "r_dot_rps2": r[5],
+    })
+}
+
 pub fn trim_json(v: &Vehicle, p: &TrimPoint) -> serde_json::Value {
     json!({
         "aircraft": v.aircraft.name,
@@ -51,10 +59,7 @@ pub fn trim_json(v: &Vehicle, p: &TrimPoint) -> serde_json::Value {
         "throttle": p.controls.throttle,
         "lift_coefficient": p.lift_coefficient,
         "thrust_n": p.thrust_n,
-        "residuals": {
-            "u_dot_mps2": p.residuals[0], "v_dot_mps2": p.residuals[1], "w_dot_mps2": p.residuals[2],
-            "p_dot_rps2": p.residuals[3], "q_dot_rps2": p.residuals[4], "r_dot_rps2": p.residuals[5],
-        },
+        "residuals": residuals_json(&p.residuals),
         "iterations": p.iterations,
     })
 }

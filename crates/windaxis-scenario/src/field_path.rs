@@ -17,7 +17,7 @@ use windaxis_core::integrate::fixed::GridError;
 use windaxis_core::mass::MassProperties;
 
 use crate::aircraft_file::{TERM_KEYS, TermUnit};
-use crate::initial_file::MAX_HEADING_DEG;
+use crate::initial_file::{FLIGHT_PATH_LIMIT_DEG, MAX_HEADING_DEG};
 use crate::scenario::{Initial, Integrator, Scenario};
 
 /// The accepted forms, for error messages.
@@ -76,6 +76,16 @@ pub enum FieldPathError {
         step_s: f64,
         source: GridError,
     },
+}
+
+impl FieldPathError {
+    fn value(path: &str, value: f64, reason: &str) -> Self {
+        FieldPathError::Value {
+            path: path.to_owned(),
+            value,
+            reason: reason.to_owned(),
+        }
+    }
 }
 
 fn bad(path: &str, why: &str) -> FieldPathError {
@@ -221,12 +231,11 @@ impl TrimChange {
     /// Applies the given values to `target` (a turn by its bank or its rate, not both).
     pub fn apply(&self, target: &mut TrimTarget) -> Result<(), FieldPathError> {
         if let (Some(_), Some(rate)) = (self.bank_deg, self.turn_rate_dps) {
-            return Err(FieldPathError::Value {
-                path: "--turn-rate-dps".into(),
-                value: rate,
-                reason: "a coordinated turn is set by its bank angle or by its turn rate; give one"
-                    .into(),
-            });
+            return Err(FieldPathError::value(
+                "--turn-rate-dps",
+                rate,
+                "a coordinated turn is set by its bank angle or by its turn rate; give one",
+            ));
         }
         for (field, name, value) in self.given() {
             if let Some(value) = value {
@@ -245,11 +254,7 @@ fn set_trim_field(
     name: &str,
     value: f64,
 ) -> Result<(), FieldPathError> {
-    let invalid = |reason: &str| FieldPathError::Value {
-        path: name.to_owned(),
-        value,
-        reason: reason.to_owned(),
-    };
+    let invalid = |reason: &str| FieldPathError::value(name, value, reason);
     if !value.is_finite() {
         return Err(invalid("not a finite number"));
     }
@@ -262,8 +267,10 @@ fn set_trim_field(
         }
         Field::Altitude => target.altitude_m = value,
         Field::FlightPath => {
-            if value.abs() >= 90.0 {
-                return Err(invalid("the flight-path angle must be within (−90°, 90°)"));
+            if value.abs() >= FLIGHT_PATH_LIMIT_DEG {
+                return Err(invalid(&format!(
+                    "the flight-path angle must be within (−{FLIGHT_PATH_LIMIT_DEG}°, {FLIGHT_PATH_LIMIT_DEG}°)"
+                )));
             }
             target.flight_path_rad = value.to_radians();
         }
@@ -304,11 +311,7 @@ fn set_trim_field(
 /// A copy of `s` with the field of `path` set to `value` (SI, or the unit of the term key).
 pub fn apply(s: &Scenario, path: &FieldPath, value: f64) -> Result<Scenario, FieldPathError> {
     let p = &path.text;
-    let invalid = |reason: &str| FieldPathError::Value {
-        path: p.clone(),
-        value,
-        reason: reason.to_owned(),
-    };
+    let invalid = |reason: &str| FieldPathError::value(p, value, reason);
     if !value.is_finite() {
         return Err(invalid("not a finite number"));
     }

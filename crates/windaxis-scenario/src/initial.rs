@@ -97,7 +97,7 @@ impl Initial {
     pub fn speed_mps(&self) -> f64 {
         match self {
             Initial::Trim { target, .. } => target.airspeed_mps,
-            Initial::State { state, .. } => state.velocity_ned_mps().norm(),
+            Initial::State { state, .. } => state.velocity_body_mps().norm(),
         }
     }
 }

@@ -20,6 +20,8 @@ use crate::units::{FOOT_M, KNOT_MPS, RAD_PER_DEG};
 
 /// Largest accepted |bank| of a trimmed turn, deg (the trim's own limit).
 pub const MAX_TRIM_BANK_DEG: f64 = 80.0;
+/// A trim's |flight-path angle| must be below this, deg.
+pub const FLIGHT_PATH_LIMIT_DEG: f64 = 90.0;
 /// Largest accepted |heading| of a trim, deg.
 pub const MAX_HEADING_DEG: f64 = 360.0;
 
@@ -218,11 +220,13 @@ fn validate_trim(at: &At<'_>, r: &InitialRaw, altitude_m: f64) -> Result<TrimTar
     let flight_path_rad = match &r.flight_path_deg {
         Some(n) => {
             let v = at.finite("flight_path_deg", n)?;
-            if v.abs() >= 90.0 {
+            if v.abs() >= FLIGHT_PATH_LIMIT_DEG {
                 return Err(at.err(
                     "flight_path_deg",
                     n.span(),
-                    format!("the flight-path angle must be within (−90°, 90°), got {v}"),
+                    format!(
+                        "the flight-path angle must be within (−{FLIGHT_PATH_LIMIT_DEG}°, {FLIGHT_PATH_LIMIT_DEG}°), got {v}"
+                    ),
                 ));
             }
             v * RAD_PER_DEG

@@ -104,16 +104,12 @@ pub struct WindContext {
 impl WindContext {
     /// The defaults a flat-Earth scenario gives: its initial condition, duration and span.
     pub fn of(initial: &Initial, simulation: &Simulation, span_m: f64) -> Self {
-        let (airspeed_mps, altitude_m, heading_rad) = match initial {
-            Initial::Trim { target, .. } => {
-                (target.airspeed_mps, target.altitude_m, target.heading_rad)
-            }
-            // Relative to the Earth: the air-relative speed depends on the wind being built.
-            Initial::State { state, .. } => (
-                state.velocity_body_mps().norm(),
-                state.position.altitude_m,
-                state.euler.yaw_rad,
-            ),
+        // An explicit state's speed is relative to the Earth: the air-relative speed depends on
+        // the wind being built.
+        let (airspeed_mps, altitude_m) = (initial.speed_mps(), initial.position().altitude_m);
+        let heading_rad = match initial {
+            Initial::Trim { target, .. } => target.heading_rad,
+            Initial::State { state, .. } => state.euler.yaw_rad,
         };
         WindContext {
             duration_s: Some(simulation.duration_s),
